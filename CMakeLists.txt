@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.25)
+project(opticap VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(OPTICAP_BUILD_TESTS "Build the test suite" ON)
+option(OPTICAP_BUILD_BENCH "Build the benchmarks" ON)
+option(OPTICAP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(OPTICAP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(OPTICAP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(OpticapHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+
+if(OPTICAP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+# Real data shipped beside the repository (see ../shared/data/README.md).
+set(OPTICAP_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
+    CACHE PATH "Folder holding the real captures used by the tests")
+
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(cli)
+if(OPTICAP_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(OPTICAP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(OPTICAP_FUZZ)
+  add_subdirectory(io/fuzz)
+endif()

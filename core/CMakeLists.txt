@@ -1,0 +1,18 @@
+opticap_add_library(core
+  SOURCES
+    src/camera.cc
+    src/error.cc
+    src/euler.cc
+    src/forward_kinematics.cc
+    src/marker_set.cc
+    src/motion.cc
+    src/rig.cc
+    src/skeleton.cc
+    src/trajectories.cc
+  PUBLIC_DEPS Eigen3::Eigen
+)
+
+opticap_add_test(core camera_test SOURCES src/camera_test.cc DEPS opticap::core)
+opticap_add_test(core euler_test SOURCES src/euler_test.cc DEPS opticap::core)
+opticap_add_test(core forward_kinematics_test SOURCES src/forward_kinematics_test.cc DEPS opticap::core)
+opticap_add_test(core skeleton_test SOURCES src/skeleton_test.cc DEPS opticap::core)

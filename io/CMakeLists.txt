@@ -1,0 +1,5 @@
+opticap_add_library(io
+  SOURCES
+    src/c3d_file.cc
+  PUBLIC_DEPS opticap::core
+)
