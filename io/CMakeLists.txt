@@ -1,5 +1,67 @@
 opticap_add_library(io
   SOURCES
     src/c3d_file.cc
+    src/c3d_byte_order.cc
+    src/c3d_byte_source.cc
+    src/c3d_bytes.cc
+    src/c3d_events.cc
+    src/c3d_frame_decoder.cc
+    src/c3d_frame_layout.cc
+    src/c3d_header.cc
+    src/c3d_parameter_section.cc
+    src/c3d_parameter_values.cc
+    src/c3d_preamble.cc
+    src/c3d_reader.cc
+    src/c3d_stream.cc
+    src/c3d_trajectories.cc
+    src/c3d_writer.cc
+    src/marker_csv.cc
+    src/trc_writer.cc
+    src/atomic_file.cc
+    src/bvh_file.cc
+    src/bvh_joint_csv.cc
+    src/bvh_motion.cc
+    src/bvh_reader.cc
+    src/bvh_summary.cc
+    src/bvh_units.cc
+    src/bvh_up_axis.cc
+    src/bvh_writer.cc
   PUBLIC_DEPS opticap::core
 )
+
+# C3D reader: unit tests on hand-built files, and checks against the
+# reference summaries of the real files in OPTICAP_SHARED_DATA_DIR/c3d.
+opticap_add_test(io c3d_reader_test
+  SOURCES src/c3d_reader_test.cc src/c3d_test_file_builder.cc
+  DEPS opticap::io nlohmann_json::nlohmann_json)
+opticap_add_test(io c3d_byte_order_test
+  SOURCES src/c3d_byte_order_test.cc
+  DEPS opticap::io nlohmann_json::nlohmann_json)
+opticap_add_test(io c3d_stream_test
+  SOURCES src/c3d_stream_test.cc src/c3d_test_file_builder.cc
+  DEPS opticap::io nlohmann_json::nlohmann_json)
+opticap_add_test(io c3d_reference_test
+  SOURCES src/c3d_reference_test.cc src/c3d_test_sha256.cc
+  DEPS opticap::io nlohmann_json::nlohmann_json)
+
+# C3D writer, trajectory conversion, CSV and TRC export: synthetic files and
+# real-file round trips (OPTICAP_SHARED_DATA_DIR/c3d).
+opticap_add_test(io c3d_writer_test SOURCES src/c3d_writer_test.cc
+  DEPS opticap::io nlohmann_json::nlohmann_json)
+opticap_add_test(io c3d_trajectories_test SOURCES src/c3d_trajectories_test.cc
+  DEPS opticap::io nlohmann_json::nlohmann_json)
+opticap_add_test(io marker_csv_test SOURCES src/marker_csv_test.cc
+  DEPS opticap::io nlohmann_json::nlohmann_json)
+opticap_add_test(io trc_writer_test SOURCES src/trc_writer_test.cc
+  DEPS opticap::io nlohmann_json::nlohmann_json)
+
+# BVH reader, conversion to skeleton and motion, writer, joint-position CSV,
+# summary; checks against Blender's importer on the real files in
+# OPTICAP_SHARED_DATA_DIR/bvh.
+opticap_add_test(io bvh_reader_test SOURCES src/bvh_reader_test.cc DEPS opticap::io)
+opticap_add_test(io bvh_motion_test SOURCES src/bvh_motion_test.cc DEPS opticap::io)
+opticap_add_test(io bvh_writer_test SOURCES src/bvh_writer_test.cc DEPS opticap::io)
+opticap_add_test(io bvh_joint_csv_test SOURCES src/bvh_joint_csv_test.cc DEPS opticap::io)
+opticap_add_test(io bvh_summary_test SOURCES src/bvh_summary_test.cc DEPS opticap::io)
+opticap_add_test(io bvh_reference_test SOURCES src/bvh_reference_test.cc DEPS opticap::io
+  LABELS real_data)

@@ -5,6 +5,7 @@
 // c3d_trajectories.h. The layout of the format is documented in
 // docs/formats.md.
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -33,18 +34,18 @@ std::string_view ToString(C3dParameterType type);
 // stored type (bytes are read unsigned, as the spec's examples use them);
 // characters as raw bytes.
 struct C3dParameter {
-  std::string name;
+  std::string name;  // upper case (C3D names are case-insensitive)
   std::string description;
   bool locked = false;  // stored with a negative name length
   C3dParameterType type = C3dParameterType::kInt16;
-  std::vector<int> dimensions;
+  std::vector<int> dimensions;  // each 0..255 as stored
   std::vector<double> numbers;  // numeric types, all elements in file order
   std::string chars;            // kChar: all bytes in file order
 
   std::size_t ElementCount() const;
   // kChar with 2 or more dimensions: one string per column of the first
-  // dimension, trailing blanks and NULs removed. kChar with 0 or 1 dimension:
-  // the single string.
+  // dimension, trailing blanks and NULs removed (none when the first
+  // dimension is 0). kChar with 0 or 1 dimension: the single string.
   std::vector<std::string> Strings() const;
   std::string String() const;  // first of Strings(), or empty
   // First numeric value; std::nullopt for an empty or char parameter.
@@ -53,7 +54,7 @@ struct C3dParameter {
 
 struct C3dGroup {
   int id = 0;  // positive group id as stored
-  std::string name;
+  std::string name;  // upper case
   std::string description;
   bool locked = false;
   std::vector<C3dParameter> parameters;  // file order
@@ -61,15 +62,21 @@ struct C3dGroup {
   const C3dParameter* Find(std::string_view parameter_name) const;  // case-insensitive
 };
 
+// One event: from the EVENT group (LABELS, TIMES as minutes and seconds,
+// CONTEXTS, SUBJECTS, DESCRIPTIONS) or from the header's event table
+// (4-character label, time, display flag).
 struct C3dEvent {
   std::string label;
   double time_s = 0.0;
   bool displayed = true;
+  std::string context;      // EVENT:CONTEXTS ("Left", "Right", ...); empty for header events
+  std::string subject;      // EVENT:SUBJECTS; empty for header events
+  std::string description;  // EVENT:DESCRIPTIONS; empty for header events
 };
 
 // The 512-byte header block, decoded.
 struct C3dHeader {
-  int parameter_block = 2;             // word 1, low byte (1-based block)
+  int parameter_block = 2;             // the file's first byte (1-based block)
   int point_count = 0;                 // word 2
   int analog_words_per_frame = 0;      // word 3: analog samples per point frame, all channels
   int first_frame = 1;                 // word 4 (1-based by the spec; 0 in some files)
@@ -82,18 +89,21 @@ struct C3dHeader {
   bool has_label_range_section = false;// word 148 == 0x3039
   int label_range_block = 0;           // word 149
   bool events_use_4char_labels = false;// word 150 == 0x3039
-  std::vector<C3dEvent> header_events; // words 152-... (at most 18)
+  std::vector<C3dEvent> header_events; // count in word 151, then words 153-234 (at most 18)
 };
 
 // One point sample as stored. `word4` is the fourth value exactly as stored:
 // negative means the sample is invalid; otherwise its low byte times
 // |POINT:SCALE| is the residual and bits 8-14 the camera mask.
+// x, y, z are kept as stored also for invalid samples.
 struct C3dPointSample {
   float x = 0.0f, y = 0.0f, z = 0.0f;  // POINT:UNITS, already multiplied by POINT:SCALE for int16 files
   float word4 = -1.0f;
-  bool valid = false;
-  float residual = -1.0f;    // POINT:UNITS; -1 when invalid
-  std::uint8_t camera_mask = 0;
+  bool valid = false;        // word4 >= 0 and x, y, z finite (C3dReadOptions::lenient_missing adds more)
+  // POINT:UNITS; -1 when invalid, and also for a valid sample of a float
+  // file whose word4 is not an integer in -32768..65535 (residual unknown).
+  float residual = -1.0f;
+  std::uint8_t camera_mask = 0;  // 0 when invalid or unknown
 };
 
 // Frames × points, frames outer. Analog: frames × samples_per_frame × channels,
@@ -112,7 +122,8 @@ struct C3dData {
 };
 
 // What a reader decided about a file that the file does not state plainly:
-// each recovery from a known defect, in words a user understands.
+// each recovery from a known defect, in words a user understands (one line,
+// no file name: the caller knows which file it read).
 struct C3dWarning {
   std::string message;
 };
@@ -121,6 +132,7 @@ struct C3dFile {
   C3dProcessor processor = C3dProcessor::kIntel;
   C3dStorage storage = C3dStorage::kFloat;
   C3dHeader header;
+  int parameter_block_count = 0;  // as declared by the parameter section's first bytes
   std::vector<C3dGroup> groups;  // file order
   C3dData data;
   std::vector<C3dEvent> events;  // EVENT group, else header events
@@ -131,14 +143,14 @@ struct C3dFile {
 
   // Derived, in the way the better readers derive them (see docs/formats.md):
   int FirstFrame() const;                  // TRIAL:ACTUAL_START_FIELD when present, else header
-  double PointRateHz() const;              // POINT:RATE, else header
-  double AnalogRateHz() const;             // ANALOG:RATE, else point rate × samples per frame
-  std::string PointUnits() const;          // POINT:UNITS, default "mm"
+  double PointRateHz() const;              // POINT:RATE when finite and > 0, else header
+  double AnalogRateHz() const;             // ANALOG:RATE when finite and > 0, else point rate × samples per frame
+  std::string PointUnits() const;          // POINT:UNITS, default "mm" when missing or blank
   // POINT:LABELS, LABELS2, ... concatenated and cut to the point count; a
   // missing or blank label becomes "" (callers decide what to call it).
   std::vector<std::string> PointLabels() const;
-  std::vector<std::string> PointDescriptions() const;
-  std::vector<std::string> AnalogLabels() const;
+  std::vector<std::string> PointDescriptions() const;  // DESCRIPTIONS, DESCRIPTIONS2, ... likewise
+  std::vector<std::string> AnalogLabels() const;       // ANALOG:LABELS, LABELS2, ... cut to the channel count
 };
 
 }  // namespace opticap::io

@@ -1,0 +1,57 @@
+# libFuzzer targets for the io parsers. Needs clang; the top-level
+# CMakeLists.txt adds this folder when OPTICAP_FUZZ is ON (with
+# OPTICAP_SANITIZE for ASan/UBSan):
+#   CXX=clang++ cmake -S . -B build-fuzz -DOPTICAP_FUZZ=ON -DOPTICAP_SANITIZE=ON
+# Each fuzzer is one <name>.cc and one CTest entry io/<name>: a bounded run
+# from a seed corpus put together at test time.
+
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "OPTICAP_FUZZ needs clang (libFuzzer); configure with CXX=clang++")
+endif()
+
+# Coverage feedback from the code under test.
+target_compile_options(opticap_io PRIVATE -fsanitize=fuzzer-no-link)
+target_compile_options(opticap_core PRIVATE -fsanitize=fuzzer-no-link)
+
+set(OPTICAP_FUZZ_ARGS -runs=20000 -max_len=65536 -max_total_time=60 -timeout=10
+    -rss_limit_mb=2048 -malloc_limit_mb=1024)
+
+# opticap_add_fuzzer(<name> [SEED_SCRIPT <script.cmake>] [SEED_DIR <dir>] [DICT <file>])
+#   SEED_SCRIPT  run with cmake -P -DSEED_DIR=... -DDATA_DIR=<shared data> to
+#                fill the seed folder (e.g. from OPTICAP_SHARED_DATA_DIR)
+#   SEED_DIR     a folder of seeds kept in the source tree
+#   DICT         a libFuzzer dictionary
+function(opticap_add_fuzzer name)
+  cmake_parse_arguments(ARG "" "SEED_SCRIPT;SEED_DIR;DICT" "" ${ARGN})
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE opticap::io)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+
+  set(seeds ${CMAKE_CURRENT_BINARY_DIR}/${name}_seeds)
+  set(corpus ${CMAKE_CURRENT_BINARY_DIR}/${name}_corpus)
+  if(ARG_SEED_SCRIPT)
+    add_test(NAME io/${name}_seeds
+      COMMAND ${CMAKE_COMMAND} -DSEED_DIR=${seeds} -DCORPUS_DIR=${corpus}
+              -DDATA_DIR=${OPTICAP_SHARED_DATA_DIR}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/${ARG_SEED_SCRIPT})
+  else()
+    add_test(NAME io/${name}_seeds COMMAND ${CMAKE_COMMAND} -E make_directory ${seeds} ${corpus})
+  endif()
+  set_tests_properties(io/${name}_seeds PROPERTIES FIXTURES_SETUP ${name}_seeds LABELS "io;fuzz")
+
+  set(args ${OPTICAP_FUZZ_ARGS})
+  if(ARG_DICT)
+    list(APPEND args -dict=${CMAKE_CURRENT_SOURCE_DIR}/${ARG_DICT})
+  endif()
+  set(folders ${corpus} ${seeds})
+  if(ARG_SEED_DIR)
+    list(APPEND folders ${CMAKE_CURRENT_SOURCE_DIR}/${ARG_SEED_DIR})
+  endif()
+  add_test(NAME io/${name} COMMAND $<TARGET_FILE:${name}> ${args} ${folders})
+  set_tests_properties(io/${name} PROPERTIES
+    FIXTURES_REQUIRED ${name}_seeds TIMEOUT 180 LABELS "io;fuzz")
+endfunction()
+
+opticap_add_fuzzer(c3d_reader_fuzz SEED_SCRIPT make_c3d_seed_corpus.cmake)
+opticap_add_fuzzer(bvh_reader_fuzz SEED_SCRIPT make_bvh_seed_corpus.cmake SEED_DIR bvh_corpus DICT bvh.dict)
