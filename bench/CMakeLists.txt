@@ -1,0 +1,13 @@
+find_package(benchmark REQUIRED)
+
+add_library(opticap_bench_support STATIC baseline_ratio.cc)
+target_link_libraries(opticap_bench_support PUBLIC benchmark::benchmark)
+
+function(opticap_add_bench name)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE opticap_bench_support ${ARGN})
+  target_compile_definitions(${name} PRIVATE OPTICAP_SHARED_DATA_DIR="${OPTICAP_SHARED_DATA_DIR}")
+endfunction()
+
+opticap_add_bench(c3d_read_bench opticap::io)
+opticap_add_bench(bvh_write_bench opticap::io)

@@ -1,0 +1,22 @@
+add_executable(opticap
+  main.cc
+  command_line.cc
+  file_kind.cc
+  info_command.cc
+  c3d_info.cc
+  bvh_info.cc
+  convert_command.cc
+)
+target_link_libraries(opticap PRIVATE opticap::io nlohmann_json::nlohmann_json)
+
+# A small take written by opticap's own C3D writer, for the README's main job.
+add_executable(opticap_sample_take sample_take_main.cc)
+target_link_libraries(opticap_sample_take PRIVATE opticap::io)
+set(OPTICAP_SAMPLE_TAKE ${PROJECT_BINARY_DIR}/sample/sample_take.c3d)
+add_custom_command(
+  OUTPUT ${OPTICAP_SAMPLE_TAKE}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/sample
+  COMMAND opticap_sample_take ${OPTICAP_SAMPLE_TAKE}
+  DEPENDS opticap_sample_take
+  COMMENT "Writing the sample take")
+add_custom_target(sample_take ALL DEPENDS ${OPTICAP_SAMPLE_TAKE})

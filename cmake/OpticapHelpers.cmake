@@ -10,10 +10,10 @@ function(opticap_add_library dir)
   target_link_libraries(opticap_${dir} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
 endfunction()
 
-# opticap_add_test(dir name SOURCES ... DEPS ... [LABELS ...])
+# opticap_add_test(dir name SOURCES ... DEPS ... [LABELS label])
 # One GoogleTest executable per *_test.cc, registered as <dir>/<name>.
 function(opticap_add_test dir name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABELS" "SOURCES;DEPS" ${ARGN})
   if(NOT OPTICAP_BUILD_TESTS)
     return()
   endif()
@@ -23,8 +23,15 @@ function(opticap_add_test dir name)
   target_compile_definitions(${target} PRIVATE
     OPTICAP_SHARED_DATA_DIR="${OPTICAP_SHARED_DATA_DIR}"
     OPTICAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # One label per test: the folder, or the LABELS given (e.g. real_data).
+  # (gtest_discover_tests of CMake 3.25 flattens a list given in PROPERTIES,
+  # so a test cannot carry two.)
+  set(label ${dir})
+  if(ARG_LABELS)
+    set(label ${ARG_LABELS})
+  endif()
   gtest_discover_tests(${target}
     TEST_PREFIX "${dir}/${name}."
     DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${dir};${ARG_LABELS}")
+    PROPERTIES LABELS ${label})
 endfunction()

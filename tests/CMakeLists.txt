@@ -1,0 +1,17 @@
+# Cross-module and command-line tests, run against the built `opticap`.
+add_library(opticap_test_support STATIC run_command.cc csv_table.cc shared_data.cc)
+target_include_directories(opticap_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(opticap_test_support PUBLIC GTest::gtest)
+target_compile_definitions(opticap_test_support
+  PUBLIC OPTICAP_CLI_PATH="$<TARGET_FILE:opticap>"
+  PRIVATE OPTICAP_SHARED_DATA_DIR="${OPTICAP_SHARED_DATA_DIR}")
+
+function(opticap_add_cli_test name)
+  opticap_add_test(tests ${name} SOURCES ${name}.cc
+    DEPS opticap_test_support nlohmann_json::nlohmann_json Eigen3::Eigen ${ARGN})
+  add_dependencies(tests_${name} opticap)
+endfunction()
+
+opticap_add_cli_test(cli_c3d_test)
+opticap_add_cli_test(cli_bvh_test)
+opticap_add_cli_test(cli_bad_input_test)

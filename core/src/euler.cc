@@ -1,5 +1,6 @@
 #include "opticap/core/euler.h"
 
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>

@@ -1,0 +1,23 @@
+#include "info_command.h"
+
+#include "command_line.h"
+#include "commands.h"
+#include "file_kind.h"
+#include "opticap/core/error.h"
+
+namespace opticap::cli {
+
+int RunInfo(const std::vector<std::string>& args) {
+  const CommandLine command_line("info", args, {}, {"--json"});
+  command_line.ExpectPositional(1, "one FILE");
+  const std::filesystem::path path = command_line.Positional()[0];
+  const bool json = command_line.Has("--json");
+  switch (FileKindOf(path)) {
+    case FileKind::kC3d: PrintC3dInfo(path, json); return 0;
+    case FileKind::kBvh: PrintBvhInfo(path, json); return 0;
+    default: break;
+  }
+  throw core::FileError(path, "unknown file type (expected .c3d or .bvh)");
+}
+
+}  // namespace opticap::cli

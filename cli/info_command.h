@@ -1,0 +1,11 @@
+#pragma once
+// `opticap info FILE [--json]`: the printers behind it, one per file kind.
+
+#include <filesystem>
+
+namespace opticap::cli {
+
+void PrintC3dInfo(const std::filesystem::path& path, bool json);
+void PrintBvhInfo(const std::filesystem::path& path, bool json);
+
+}  // namespace opticap::cli

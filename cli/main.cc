@@ -1,0 +1,69 @@
+// opticap: one name → handler table; each handler parses its arguments into
+// typed options and calls a library function.
+
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "command_line.h"
+#include "commands.h"
+#include "opticap/core/error.h"
+
+namespace {
+
+using opticap::cli::CommandHandler;
+
+struct Command {
+  std::string_view name;
+  CommandHandler handler;
+  std::string_view usage;
+};
+
+constexpr Command kCommands[] = {
+    {"info", opticap::cli::RunInfo, "info FILE [--json]           summary of a .c3d or .bvh file"},
+    {"convert", opticap::cli::RunConvert,
+     "convert IN OUT [options]     c3d→csv|trc|c3d, bvh→csv|bvh (see --help)"},
+};
+
+void PrintUsage(std::FILE* stream) {
+  std::fprintf(stream, "usage: opticap COMMAND [ARGS]\n\ncommands:\n");
+  for (const Command& command : kCommands) {
+    std::fprintf(stream, "  %.*s\n", static_cast<int>(command.usage.size()), command.usage.data());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    PrintUsage(stderr);
+    return 2;
+  }
+  const std::string_view name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    PrintUsage(stdout);
+    return 0;
+  }
+  for (const Command& command : kCommands) {
+    if (command.name != name) continue;
+    std::vector<std::string> args(argv + 2, argv + argc);
+    try {
+      return command.handler(args);
+    } catch (const opticap::cli::UsageError& error) {
+      std::cerr << "opticap " << error.what() << "\n";
+      return 2;
+    } catch (const opticap::core::Error& error) {
+      std::cerr << "opticap " << name << ": " << error.what() << "\n";
+      return 1;
+    } catch (const std::exception& error) {
+      std::cerr << "opticap " << name << ": " << error.what() << "\n";
+      return 1;
+    }
+  }
+  std::cerr << "opticap: unknown command '" << name << "' (try 'opticap --help')\n";
+  return 2;
+}
