@@ -33,6 +33,7 @@ class C3dBytes {
   std::uint64_t file_offset() const { return file_offset_; }
   const C3dNumberFormat& format() const { return format_; }
   const std::filesystem::path& name() const { return name_; }
+  std::string_view end_name() const { return end_name_; }
 
   bool Has(std::size_t position, std::size_t count) const {
     return position <= bytes_.size() && count <= bytes_.size() - position;

@@ -151,7 +151,12 @@ C3dParameterSection ParseC3dParameterSection(const C3dBytes& section, std::size_
                         "); all were read"});
   }
   if (!terminated) {
-    if (position >= record_bound && position < section.size()) {
+    if (position > section.size()) {
+      warnings.push_back({"the last parameter record points past " +
+                          std::string(section.end_name()) + " (to byte " +
+                          std::to_string(section.file_offset() + position) +
+                          ") for the next one; the section was taken to end with it"});
+    } else if (position >= record_bound && position < section.size()) {
       warnings.push_back({"parameter records run up to the data start at byte " +
                           std::to_string(section.file_offset() + record_bound) +
                           " without a closing record; what follows was taken for data"});

@@ -836,11 +836,14 @@ TEST(C3dReaderHostile, ParameterOffsetsPastTheEnd) {
   C3dTestFileBuilder b = MakeSmallFile(C3dProcessor::kIntel, C3dStorage::kFloat);
   std::vector<std::uint8_t> bytes = b.Build();
   // The first record (group POINT, name length 5) has its offset at 516 + 2
-  // + 5: point it far away; the parser stops at the data start and reads on.
+  // + 5: point it past the end of the file; the section ends with the
+  // record, with a warning, and the header still gives the data layout.
   PutInt16(bytes, 516 + 7, C3dProcessor::kIntel, 32000);
   const C3dFile file = Read(bytes);
   ASSERT_EQ(file.groups.size(), 1u);
   EXPECT_TRUE(file.groups[0].parameters.empty());
+  EXPECT_TRUE(HasWarning(file, "points past the end of the file (to byte 32523)")) << AllWarnings(file);
+  EXPECT_EQ(file.data.frame_count, 4);  // the header still gives the layout
   // A negative offset ends the section with a warning.
   PutInt16(bytes, 516 + 7, C3dProcessor::kIntel, -20);
   const C3dFile back = Read(bytes);
