@@ -79,6 +79,27 @@ std::string_view ToString(C3dParameterType type) {
   return "unknown";
 }
 
+C3dParameter C3dParameter::Numeric(std::string name, C3dParameterType type, std::vector<double> values,
+                                   std::vector<int> dimensions, std::string description) {
+  C3dParameter parameter;
+  parameter.name = std::move(name);
+  parameter.description = std::move(description);
+  parameter.type = type;
+  parameter.dimensions = std::move(dimensions);
+  parameter.numbers = std::move(values);
+  return parameter;
+}
+
+C3dParameter C3dParameter::Text(std::string name, std::string text, std::string description) {
+  C3dParameter parameter;
+  parameter.name = std::move(name);
+  parameter.description = std::move(description);
+  parameter.type = C3dParameterType::kChar;
+  parameter.dimensions = {static_cast<int>(text.size())};
+  parameter.chars = std::move(text);
+  return parameter;
+}
+
 std::size_t C3dParameter::ElementCount() const {
   std::size_t count = 1;
   for (int dimension : dimensions) count *= static_cast<std::size_t>(std::max(dimension, 0));

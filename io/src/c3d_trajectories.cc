@@ -66,34 +66,13 @@ std::string Lower(std::string_view text) {
   return result;
 }
 
-C3dParameter Numbers(std::string name, C3dParameterType type, std::vector<double> values,
-                     std::vector<int> dimensions, std::string description) {
-  C3dParameter parameter;
-  parameter.name = std::move(name);
-  parameter.description = std::move(description);
-  parameter.type = type;
-  parameter.dimensions = std::move(dimensions);
-  parameter.numbers = std::move(values);
-  return parameter;
-}
-
 C3dParameter Int16(std::string name, double value, std::string description) {
-  return Numbers(std::move(name), C3dParameterType::kInt16, {value}, {}, std::move(description));
+  return C3dParameter::Numeric(std::move(name), C3dParameterType::kInt16, {value}, {}, std::move(description));
 }
 
 C3dParameter Float(std::string name, double value, std::string description) {
-  return Numbers(std::move(name), C3dParameterType::kFloat,
+  return C3dParameter::Numeric(std::move(name), C3dParameterType::kFloat,
                  {static_cast<double>(static_cast<float>(value))}, {}, std::move(description));
-}
-
-C3dParameter Text(std::string name, std::string text, std::string description) {
-  C3dParameter parameter;
-  parameter.name = std::move(name);
-  parameter.description = std::move(description);
-  parameter.type = C3dParameterType::kChar;
-  parameter.dimensions = {static_cast<int>(text.size())};
-  parameter.chars = std::move(text);
-  return parameter;
 }
 
 // TRIAL's frame numbers: two 16-bit words, low first, as a signed reading
@@ -102,7 +81,7 @@ C3dParameter FrameNumber(std::string name, long long frame, std::string descript
   auto signed_word = [](long long word) {
     return static_cast<double>(static_cast<std::int16_t>(static_cast<std::uint16_t>(word & 0xFFFF)));
   };
-  return Numbers(std::move(name), C3dParameterType::kInt16,
+  return C3dParameter::Numeric(std::move(name), C3dParameterType::kInt16,
                  {signed_word(frame), signed_word(frame >> 16)}, {2}, std::move(description));
 }
 
@@ -304,20 +283,20 @@ C3dFile C3dFromTrajectories(const core::MarkerTrajectories& trajectories, std::s
   point.parameters.push_back(Int16("DATA_START", 0, "Data start block"));
   point.parameters.push_back(frames <= 32767 ? Int16("FRAMES", frames, "Number of frames")
                                              : Float("FRAMES", frames, "Number of frames"));
-  point.parameters.push_back(Text("UNITS", canonical_units, "3-D units"));
+  point.parameters.push_back(C3dParameter::Text("UNITS", canonical_units, "3-D units"));
   Append(point, MakeC3dStringParameters("LABELS", labels, "Point labels"));
   Append(point, MakeC3dStringParameters("DESCRIPTIONS", blanks, "Point descriptions"));
-  point.parameters.push_back(Text("X_SCREEN", "+X", "Axis pointing right on screen"));
-  point.parameters.push_back(Text("Y_SCREEN", "+Z", "Axis pointing up on screen"));
+  point.parameters.push_back(C3dParameter::Text("X_SCREEN", "+X", "Axis pointing right on screen"));
+  point.parameters.push_back(C3dParameter::Text("Y_SCREEN", "+Z", "Axis pointing up on screen"));
 
   C3dGroup analog = MakeGroup(2, "ANALOG", "Analog data parameters");
   analog.parameters.push_back(Int16("USED", 0, "Number of analog channels used"));
   analog.parameters.push_back(Float("RATE", trajectories.RateHz(), "Analog sample rate in Hz"));
   analog.parameters.push_back(Float("GEN_SCALE", 1.0, "General analog scale factor"));
   analog.parameters.push_back(
-      Numbers("SCALE", C3dParameterType::kFloat, {}, {0}, "Analog scale factors"));
+      C3dParameter::Numeric("SCALE", C3dParameterType::kFloat, {}, {0}, "Analog scale factors"));
   analog.parameters.push_back(
-      Numbers("OFFSET", C3dParameterType::kInt16, {}, {0}, "Analog offsets"));
+      C3dParameter::Numeric("OFFSET", C3dParameterType::kInt16, {}, {0}, "Analog offsets"));
   Append(analog, MakeC3dStringParameters("LABELS", none, "Analog labels"));
   Append(analog, MakeC3dStringParameters("DESCRIPTIONS", none, "Analog descriptions"));
   Append(analog, MakeC3dStringParameters("UNITS", none, "Analog units"));
@@ -333,7 +312,7 @@ C3dFile C3dFromTrajectories(const core::MarkerTrajectories& trajectories, std::s
   trial.parameters.push_back(Float("CAMERA_RATE", trajectories.RateHz(), "Camera frame rate in Hz"));
 
   C3dGroup manufacturer = MakeGroup(5, "MANUFACTURER", "Software that wrote the file");
-  manufacturer.parameters.push_back(Text("SOFTWARE", std::string(kSoftware), "Software name"));
+  manufacturer.parameters.push_back(C3dParameter::Text("SOFTWARE", std::string(kSoftware), "Software name"));
 
   file.groups = {std::move(point), std::move(analog), std::move(force_platform), std::move(trial),
                  std::move(manufacturer)};

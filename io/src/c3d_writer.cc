@@ -120,25 +120,14 @@ double SignedWordValue(long long value) {
 // ---------------------------------------------------------------------------
 // Parameters.
 
-C3dParameter NumberParameter(std::string name, C3dParameterType type, std::vector<double> values,
-                             std::vector<int> dimensions, std::string description) {
-  C3dParameter parameter;
-  parameter.name = std::move(name);
-  parameter.description = std::move(description);
-  parameter.type = type;
-  parameter.dimensions = std::move(dimensions);
-  parameter.numbers = std::move(values);
-  return parameter;
-}
-
 C3dParameter Int16Scalar(std::string name, long long value, std::string description) {
   Word(value, name);
-  return NumberParameter(std::move(name), C3dParameterType::kInt16, {SignedWordValue(value)}, {},
+  return C3dParameter::Numeric(std::move(name), C3dParameterType::kInt16, {SignedWordValue(value)}, {},
                          std::move(description));
 }
 
 C3dParameter FloatScalar(std::string name, double value, std::string description) {
-  return NumberParameter(std::move(name), C3dParameterType::kFloat,
+  return C3dParameter::Numeric(std::move(name), C3dParameterType::kFloat,
                          {static_cast<double>(static_cast<float>(value))}, {},
                          std::move(description));
 }
@@ -148,7 +137,7 @@ C3dParameter FloatScalar(std::string name, double value, std::string description
 C3dParameter FrameNumberParameter(std::string name, long long frame, std::string description) {
   const long long low = frame & 0xFFFF;
   const long long high = (frame >> 16) & 0xFFFF;
-  return NumberParameter(std::move(name), C3dParameterType::kInt16,
+  return C3dParameter::Numeric(std::move(name), C3dParameterType::kInt16,
                          {SignedWordValue(low), SignedWordValue(high)}, {2},
                          std::move(description));
 }
@@ -665,7 +654,7 @@ std::vector<C3dGroup> PrepareGroups(const C3dFile& file, const Layout& layout,
     Put(groups, "POINT", FloatScalar("FRAMES", data.frame_count, "Number of frames"));
   }
   Put(groups, "POINT",
-      NumberParameter("SCALE", C3dParameterType::kFloat, {static_cast<double>(layout.stored_scale)},
+      C3dParameter::Numeric("SCALE", C3dParameterType::kFloat, {static_cast<double>(layout.stored_scale)},
                       {}, "3-D scale factor (negative: float storage)"));
   Put(groups, "POINT", Int16Scalar("DATA_START", layout.data_start_block, "Data start block"));
   Put(groups, "POINT", FloatScalar("RATE", layout.rate_hz, "3-D frame rate in Hz"));
@@ -694,12 +683,12 @@ std::vector<C3dGroup> PrepareGroups(const C3dFile& file, const Layout& layout,
       scale.push_back(static_cast<double>(static_cast<float>(calibration.scale[static_cast<std::size_t>(c)])));
       offset.push_back(SignedWordValue(std::llround(calibration.offset[static_cast<std::size_t>(c)])));
     }
-    Put(groups, "ANALOG", NumberParameter("SCALE", C3dParameterType::kFloat, std::move(scale),
+    Put(groups, "ANALOG", C3dParameter::Numeric("SCALE", C3dParameterType::kFloat, std::move(scale),
                                           {channels}, "Analog scale factors"));
-    Put(groups, "ANALOG", NumberParameter("OFFSET", C3dParameterType::kInt16, std::move(offset),
+    Put(groups, "ANALOG", C3dParameter::Numeric("OFFSET", C3dParameterType::kInt16, std::move(offset),
                                           {channels}, "Analog offsets"));
     Put(groups, "ANALOG",
-        NumberParameter("GEN_SCALE", C3dParameterType::kFloat,
+        C3dParameter::Numeric("GEN_SCALE", C3dParameterType::kFloat,
                         {static_cast<double>(static_cast<float>(calibration.gen_scale))}, {},
                         "General analog scale factor"));
   }

@@ -42,6 +42,13 @@ struct C3dParameter {
   std::vector<double> numbers;  // numeric types, all elements in file order
   std::string chars;            // kChar: all bytes in file order
 
+  // A numeric parameter (kByte, kInt16 or kFloat) holding `values` with
+  // the given dimensions (empty for a scalar).
+  static C3dParameter Numeric(std::string name, C3dParameterType type, std::vector<double> values,
+                              std::vector<int> dimensions, std::string description);
+  // A kChar parameter holding one string (dimensions {text.size()}).
+  static C3dParameter Text(std::string name, std::string text, std::string description);
+
   std::size_t ElementCount() const;
   // kChar with 2 or more dimensions: one string per column of the first
   // dimension, trailing blanks and NULs removed (none when the first
