@@ -3,6 +3,7 @@
 // re-export with another order, scale and up axis.
 
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <map>
 
@@ -96,6 +97,9 @@ TEST(CliBvh, JointPositionsMatchBlendersImporter) {
     EXPECT_EQ(actual.size(), expected.size());
     EXPECT_LE(comparison.max_error, 1e-4 * height)
         << "max error " << comparison.max_error << " for height " << height;
+    std::printf("%-40s %zu positions, height %.4g, max error %.3g (%.2e of height)\n",
+                bvh.filename().string().c_str(), comparison.compared, height, comparison.max_error,
+                comparison.max_error / height);
   }
   EXPECT_GE(files, 3);
   std::filesystem::remove_all(folder);
