@@ -29,6 +29,9 @@ opticap_add_library(io
   PUBLIC_DEPS opticap::core
 )
 
+# The tests share io_test_support (fresh folders, file text, C3D parameter
+# builders, sample comparisons); the reader's tests also c3d_test_file_builder.
+
 # C3D reader: unit tests on hand-built files, and checks against the
 # reference summaries of the real files in OPTICAP_SHARED_DATA_DIR/c3d.
 opticap_add_test(io c3d_reader_test
@@ -38,30 +41,31 @@ opticap_add_test(io c3d_byte_order_test
   SOURCES src/c3d_byte_order_test.cc
   DEPS opticap::io nlohmann_json::nlohmann_json)
 opticap_add_test(io c3d_stream_test
-  SOURCES src/c3d_stream_test.cc src/c3d_test_file_builder.cc
+  SOURCES src/c3d_stream_test.cc src/c3d_test_file_builder.cc src/io_test_support.cc
   DEPS opticap::io nlohmann_json::nlohmann_json)
 opticap_add_test(io c3d_reference_test
-  SOURCES src/c3d_reference_test.cc src/c3d_test_sha256.cc
+  SOURCES src/c3d_reference_test.cc src/c3d_test_sha256.cc src/io_test_support.cc
   DEPS opticap::io nlohmann_json::nlohmann_json)
 
 # C3D writer, trajectory conversion, CSV and TRC export: synthetic files and
 # real-file round trips (OPTICAP_SHARED_DATA_DIR/c3d).
-opticap_add_test(io c3d_writer_test SOURCES src/c3d_writer_test.cc
+opticap_add_test(io c3d_writer_test SOURCES src/c3d_writer_test.cc src/io_test_support.cc
   DEPS opticap::io nlohmann_json::nlohmann_json)
-opticap_add_test(io c3d_trajectories_test SOURCES src/c3d_trajectories_test.cc
+opticap_add_test(io c3d_trajectories_test SOURCES src/c3d_trajectories_test.cc src/io_test_support.cc
   DEPS opticap::io nlohmann_json::nlohmann_json)
-opticap_add_test(io marker_csv_test SOURCES src/marker_csv_test.cc
+opticap_add_test(io marker_csv_test SOURCES src/marker_csv_test.cc src/io_test_support.cc
   DEPS opticap::io nlohmann_json::nlohmann_json)
-opticap_add_test(io trc_writer_test SOURCES src/trc_writer_test.cc
+opticap_add_test(io trc_writer_test SOURCES src/trc_writer_test.cc src/io_test_support.cc
   DEPS opticap::io nlohmann_json::nlohmann_json)
 
 # BVH reader, conversion to skeleton and motion, writer, joint-position CSV,
 # summary; checks against Blender's importer on the real files in
 # OPTICAP_SHARED_DATA_DIR/bvh.
-opticap_add_test(io bvh_reader_test SOURCES src/bvh_reader_test.cc DEPS opticap::io)
+opticap_add_test(io bvh_reader_test SOURCES src/bvh_reader_test.cc src/io_test_support.cc DEPS opticap::io)
 opticap_add_test(io bvh_motion_test SOURCES src/bvh_motion_test.cc DEPS opticap::io)
-opticap_add_test(io bvh_writer_test SOURCES src/bvh_writer_test.cc DEPS opticap::io)
-opticap_add_test(io bvh_joint_csv_test SOURCES src/bvh_joint_csv_test.cc DEPS opticap::io)
+opticap_add_test(io bvh_writer_test SOURCES src/bvh_writer_test.cc src/io_test_support.cc DEPS opticap::io)
+opticap_add_test(io bvh_joint_csv_test SOURCES src/bvh_joint_csv_test.cc src/io_test_support.cc
+  DEPS opticap::io)
 opticap_add_test(io bvh_summary_test SOURCES src/bvh_summary_test.cc DEPS opticap::io)
-opticap_add_test(io bvh_reference_test SOURCES src/bvh_reference_test.cc DEPS opticap::io
-  LABELS real_data)
+opticap_add_test(io bvh_reference_test SOURCES src/bvh_reference_test.cc src/io_test_support.cc
+  DEPS opticap::io LABELS real_data)

@@ -2,8 +2,6 @@
 
 #include <charconv>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <string>
 #include <system_error>
@@ -11,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "io_test_support.h"
 #include "opticap/core/error.h"
 #include "opticap/io/bvh_motion.h"
 #include "opticap/io/bvh_reader.h"
@@ -26,13 +25,6 @@ constexpr const char* kText =
     "MOTION\nFrames: 2\nFrame Time: 0.1\n"
     "0 0 0 0\n"
     "1 2 3 90\n";
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream stream(text);
-  for (std::string line; std::getline(stream, line);) lines.push_back(line);
-  return lines;
-}
 
 std::string Csv(const BvhFile& file) {
   std::ostringstream stream;
@@ -50,7 +42,7 @@ double Number(const std::string& text) {
 
 TEST(BvhJointCsv, OneRowPerJointAndFrameInFileUnits) {
   const BvhFile file = ReadBvhFromString(kText, "arm.bvh");
-  const std::vector<std::string> lines = Lines(Csv(file));
+  const std::vector<std::string> lines = testing::TextLines(Csv(file));
   ASSERT_EQ(lines.size(), 1u + 2 * 3);
   EXPECT_EQ(lines[0], "frame,joint,x,y,z");
   EXPECT_EQ(lines[1], "0,R,0,0,0");
@@ -76,13 +68,10 @@ TEST(BvhJointCsv, OneRowPerJointAndFrameInFileUnits) {
 
 TEST(BvhJointCsv, WritesFiles) {
   const BvhFile file = ReadBvhFromString(kText, "arm.bvh");
-  const std::filesystem::path folder = std::filesystem::temp_directory_path() / "opticap_bvh_joint_csv_test";
-  std::filesystem::create_directories(folder);
+  const std::filesystem::path folder = testing::FreshTestFolder("bvh_joint_csv", "files");
   const std::filesystem::path path = folder / "arm.csv";
   WriteBvhJointPositionsCsv(file, path);
-  std::ifstream stream(path, std::ios::binary);
-  const std::string content((std::istreambuf_iterator<char>(stream)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(content, Csv(file));
+  EXPECT_EQ(testing::FileText(path), Csv(file));
   EXPECT_THROW(WriteBvhJointPositionsCsv(file, folder / "missing" / "arm.csv"), core::FileError);
   std::filesystem::remove_all(folder);
 }

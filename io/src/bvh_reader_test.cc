@@ -2,12 +2,12 @@
 
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "io_test_support.h"
 #include "opticap/core/error.h"
 
 namespace opticap::io {
@@ -342,19 +342,12 @@ TEST(BvhReader, LimitsNestingDepthWithoutRecursion) {
 }
 
 TEST(BvhReader, ReadsFilesAndNamesThemInErrors) {
-  const std::filesystem::path folder = std::filesystem::temp_directory_path() / "opticap_bvh_reader_test";
-  std::filesystem::create_directories(folder);
+  const std::filesystem::path folder = testing::FreshTestFolder("bvh_reader", "files");
   const std::filesystem::path path = folder / "small.bvh";
-  {
-    std::ofstream stream(path, std::ios::binary);
-    stream << kSmall;
-  }
+  testing::WriteFileText(path, kSmall);
   EXPECT_EQ(ReadBvh(path).values, Read(kSmall).values);
 
-  {
-    std::ofstream stream(path, std::ios::binary);
-    stream << Replace(kSmall, "Frame Time: 0.04", "Frame Time: 0");
-  }
+  testing::WriteFileText(path, Replace(kSmall, "Frame Time: 0.04", "Frame Time: 0"));
   try {
     ReadBvh(path);
     ADD_FAILURE();

@@ -23,6 +23,7 @@
 
 #include <gtest/gtest.h>
 
+#include "io_test_support.h"
 #include "opticap/core/forward_kinematics.h"
 #include "opticap/io/bvh_motion.h"
 #include "opticap/io/bvh_reader.h"
@@ -60,25 +61,14 @@ Reference ReadReference(const std::filesystem::path& path) {
   while (std::getline(stream, line)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
-    std::stringstream row(line);
-    std::string frame, name, x, y, z;
-    std::getline(row, frame, ',');
-    std::getline(row, name, ',');
-    std::getline(row, x, ',');
-    std::getline(row, y, ',');
-    std::getline(row, z, ',');
-    reference[std::stoi(frame)][name] = Eigen::Vector3d(std::stod(x), std::stod(y), std::stod(z));
+    // frame, joint, x, y, z
+    const std::vector<std::string> fields = testing::SplitFields(line, ',');
+    EXPECT_GE(fields.size(), 5u) << line;
+    if (fields.size() < 5) continue;
+    reference[std::stoi(fields[0])][fields[1]] =
+        Eigen::Vector3d(std::stod(fields[2]), std::stod(fields[3]), std::stod(fields[4]));
   }
   return reference;
-}
-
-double BoundingBoxDiagonal(const std::map<std::string, Eigen::Vector3d>& positions) {
-  Eigen::Vector3d low = Eigen::Vector3d::Constant(INFINITY), high = Eigen::Vector3d::Constant(-INFINITY);
-  for (const auto& [name, position] : positions) {
-    low = low.cwiseMin(position);
-    high = high.cwiseMax(position);
-  }
-  return (high - low).norm();
 }
 
 double BoundingBoxDiagonal(const std::vector<Eigen::Vector3d>& positions) {
@@ -88,6 +78,12 @@ double BoundingBoxDiagonal(const std::vector<Eigen::Vector3d>& positions) {
     high = high.cwiseMax(position);
   }
   return (high - low).norm();
+}
+
+double BoundingBoxDiagonal(const std::map<std::string, Eigen::Vector3d>& positions) {
+  std::vector<Eigen::Vector3d> values;
+  for (const auto& [name, position] : positions) values.push_back(position);
+  return BoundingBoxDiagonal(values);
 }
 
 #define SKIP_WITHOUT_DATA()                                                                          \

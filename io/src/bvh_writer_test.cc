@@ -3,7 +3,6 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -13,6 +12,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "io_test_support.h"
 #include "opticap/core/error.h"
 #include "opticap/core/forward_kinematics.h"
 #include "opticap/io/bvh_motion.h"
@@ -23,6 +23,7 @@ namespace opticap::io {
 namespace {
 
 using ::testing::HasSubstr;
+using testing::TextLines;
 
 constexpr core::EulerOrder kOrders[] = {core::EulerOrder::kXYZ, core::EulerOrder::kXZY, core::EulerOrder::kYXZ,
                                         core::EulerOrder::kYZX, core::EulerOrder::kZXY, core::EulerOrder::kZYX};
@@ -75,13 +76,6 @@ std::string Write(const core::Skeleton& skeleton, const core::Motion& motion, co
   return stream.str();
 }
 
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream stream(text);
-  for (std::string line; std::getline(stream, line);) lines.push_back(line);
-  return lines;
-}
-
 std::string Trimmed(const std::string& line) {
   const std::size_t start = line.find_first_not_of(" \t");
   return start == std::string::npos ? "" : line.substr(start);
@@ -131,7 +125,7 @@ TEST(BvhWriter, EveryOrderAndUpAxisKeepsWorldPositions) {
 TEST(BvhWriter, WritesLineByLineDepthFirst) {
   const core::Skeleton skeleton = TestSkeleton();
   const core::Motion motion = TestMotion(skeleton, 3, 1);
-  const std::vector<std::string> lines = Lines(Write(skeleton, motion, {}));
+  const std::vector<std::string> lines = TextLines(Write(skeleton, motion, {}));
   std::vector<std::string> keywords;
   for (const std::string& line : lines) keywords.push_back(Trimmed(line).substr(0, Trimmed(line).find(' ')));
   const std::vector<std::string> expected_keywords = {
@@ -304,7 +298,7 @@ TEST(BvhWriter, ShortestRoundTripUnlessDigitsAreGiven) {
   BvhWriteOptions short_numbers = exact;
   short_numbers.significant_digits = 4;
   const std::string text = Write(skeleton, motion, short_numbers);
-  const std::vector<std::string> lines = Lines(text);
+  const std::vector<std::string> lines = TextLines(text);
   std::istringstream frame(lines.back());
   for (std::string token; frame >> token;) {
     int digits = 0;
@@ -374,9 +368,7 @@ TEST(BvhWriter, RejectsWhatCannotBeWritten) {
 }
 
 TEST(BvhWriter, ReplacesFilesAtomically) {
-  const std::filesystem::path folder = std::filesystem::temp_directory_path() / "opticap_bvh_writer_test";
-  std::filesystem::remove_all(folder);
-  std::filesystem::create_directories(folder);
+  const std::filesystem::path folder = testing::FreshTestFolder("bvh_writer", "atomic");
   const std::filesystem::path path = folder / "take.bvh";
   const core::Skeleton skeleton = TestSkeleton();
   const core::Motion motion = TestMotion(skeleton, 5, 8);

@@ -22,6 +22,8 @@ namespace opticap::io {
 namespace {
 
 using testing::C3dTestFileBuilder;
+using testing::MakePointFile;
+using testing::MakePointFileWithoutScale;
 using testing::MakeSmallFile;
 using ::testing::HasSubstr;
 
@@ -232,14 +234,7 @@ TEST(C3dReader, LockedParametersGroupsAndMultiDimensionalArrays) {
 
 TEST(C3dReader, ManyPointsUseLabels2AndDescriptions2) {
   const int points = 300;
-  C3dTestFileBuilder b(C3dProcessor::kIntel);
-  b.point_count = points;
-  b.last_frame = 2;
-  b.scale_factor = -1.0f;
-  b.AddGroup({1, "POINT", "", false});
-  b.AddInt16(1, "USED", {points});
-  b.AddFloat(1, "SCALE", {-1.0});
-  b.AddFloat(1, "RATE", {100.0});
+  C3dTestFileBuilder b = MakePointFile(C3dProcessor::kIntel, points, 2, -1.0f, 100.0, points);
   std::vector<std::string> first;
   std::vector<std::string> second;
   std::vector<std::string> descriptions;
@@ -276,16 +271,8 @@ TEST(C3dReader, ManyPointsUseLabels2AndDescriptions2) {
 
 TEST(C3dReader, AnalogLabels2) {
   // A one-entry ANALOG:LABELS continued by LABELS2, cut to the 3 channels.
-  C3dTestFileBuilder c(C3dProcessor::kIntel);
-  c.point_count = 0;
-  c.analog_words_per_frame = 3;
-  c.analog_samples_per_frame = 1;
-  c.last_frame = 1;
-  c.AddGroup({1, "POINT", "", false});
-  c.AddFloat(1, "SCALE", {-1.0});
-  c.AddFloat(1, "RATE", {10.0});
-  c.AddGroup({2, "ANALOG", "", false});
-  c.AddInt16(2, "USED", {3});
+  C3dTestFileBuilder c = MakePointFile(C3dProcessor::kIntel, 0, 1, -1.0f, 10.0);
+  c.AddAnalogGroup(3, 1, 3);
   c.AddStrings(2, "LABELS", {"A"}, 2);
   c.AddStrings(2, "LABELS2", {"B", "C", "D"}, 2);
   c.DataFloat(1.0f);
@@ -301,15 +288,8 @@ TEST(C3dReader, AnalogLabels2) {
 // A float file with one point, `frames` frames, and the given header frame
 // range.
 C3dTestFileBuilder MakeLongFile(int frames, int header_last_frame) {
-  C3dTestFileBuilder b(C3dProcessor::kIntel);
-  b.point_count = 1;
+  C3dTestFileBuilder b = MakePointFile(C3dProcessor::kIntel, 1, header_last_frame, -1.0f, 1000.0, 1);
   b.first_frame = 1;
-  b.last_frame = header_last_frame;
-  b.scale_factor = -1.0f;
-  b.AddGroup({1, "POINT", "", false});
-  b.AddInt16(1, "USED", {1});
-  b.AddFloat(1, "SCALE", {-1.0});
-  b.AddFloat(1, "RATE", {1000.0});
   for (int f = 0; f < frames; ++f) {
     b.DataFloat(static_cast<float>(f));
     b.DataFloat(0.0f);
@@ -354,15 +334,9 @@ TEST(C3dReader, TrialStartFieldGivesTheFirstFrame) {
 }
 
 TEST(C3dReader, ResidualAndCameraMaskOfFloatFiles) {
-  C3dTestFileBuilder b(C3dProcessor::kIntel);
   const std::vector<float> word4 = {0.0f, 5.0f + 256.0f * 3.0f, 65535.0f, 12.5f, 1.7e38f, -1.0f,
                                     -0.5f, 0.0f, 32767.0f};
-  b.point_count = static_cast<int>(word4.size());
-  b.last_frame = 1;
-  b.scale_factor = -0.5f;
-  b.AddGroup({1, "POINT", "", false});
-  b.AddFloat(1, "SCALE", {-0.5});
-  b.AddFloat(1, "RATE", {60.0});
+  C3dTestFileBuilder b = MakePointFile(C3dProcessor::kIntel, static_cast<int>(word4.size()), 1, -0.5f, 60.0);
   for (std::size_t p = 0; p < word4.size(); ++p) {
     const float xyz = p == 7 ? 0.0f : 1.0f;  // point 7 sits at the origin
     b.DataFloat(xyz);
@@ -410,13 +384,7 @@ TEST(C3dReader, ResidualAndCameraMaskOfFloatFiles) {
 }
 
 TEST(C3dReader, LenientRuleOnIntegerFilesOnlyDropsTheOrigin) {
-  C3dTestFileBuilder b(C3dProcessor::kIntel);
-  b.point_count = 2;
-  b.last_frame = 1;
-  b.scale_factor = 1.0f;
-  b.AddGroup({1, "POINT", "", false});
-  b.AddFloat(1, "SCALE", {1.0});
-  b.AddFloat(1, "RATE", {60.0});
+  C3dTestFileBuilder b = MakePointFile(C3dProcessor::kIntel, 2, 1, 1.0f, 60.0);
   for (int v : {0, 0, 0, 0, 1, 2, 3, 0x7FFF}) b.DataInt16(static_cast<std::int16_t>(v));
   C3dReadOptions lenient;
   lenient.lenient_missing = true;
@@ -428,16 +396,8 @@ TEST(C3dReader, LenientRuleOnIntegerFilesOnlyDropsTheOrigin) {
 }
 
 TEST(C3dReader, UnsignedAnalogFormat) {
-  C3dTestFileBuilder b(C3dProcessor::kIntel);
-  b.analog_words_per_frame = 2;
-  b.analog_samples_per_frame = 1;
-  b.last_frame = 1;
-  b.scale_factor = 0.1f;
-  b.AddGroup({1, "POINT", "", false});
-  b.AddFloat(1, "SCALE", {0.1});
-  b.AddFloat(1, "RATE", {60.0});
-  b.AddGroup({2, "ANALOG", "", false});
-  b.AddInt16(2, "USED", {2});
+  C3dTestFileBuilder b = MakePointFile(C3dProcessor::kIntel, 0, 1, 0.1f, 60.0);
+  b.AddAnalogGroup(2, 1, 2);
   b.AddStrings(2, "FORMAT", {"UNSIGNED"}, 8);
   b.AddInt16(2, "OFFSET", {-32768, 2048});  // 32768 as int16 is -32768
   b.AddFloat(2, "SCALE", {1.0, 1.0});
@@ -496,15 +456,9 @@ TEST(C3dReader, DeclaredBlocksReachingIntoTheDataAreBoundedByTheDataStart) {
   // the last record's offset points at the data start. Read as a record, the
   // first data word (0x7F05) would be a parameter of group 127 named by the
   // next 5 bytes.
-  C3dTestFileBuilder b(C3dProcessor::kIntel);
-  b.point_count = 1;
-  b.last_frame = 3;
-  b.scale_factor = 1.0f;
+  C3dTestFileBuilder b = MakePointFile(C3dProcessor::kIntel, 1, 3, 1.0f, 60.0);
   b.data_start_block = 4;
   b.declared_block_count = 12;
-  b.AddGroup({1, "POINT", "", false});
-  b.AddFloat(1, "SCALE", {1.0});
-  b.AddFloat(1, "RATE", {60.0});
   // The RATE record is last: its offset field sits 6 bytes before its end
   // (2 offset + 1 type + 1 dims + 4 data + 1 description length = 9 after
   // the offset field). Point it at byte 1536 (block 4).
@@ -546,14 +500,7 @@ TEST(C3dReader, ParametersOfAGroupWithoutRecord) {
 
 TEST(C3dReader, HeaderPointCountAgainstPointUsed) {
   // POINT:USED claims one point more than the header and the data hold.
-  C3dTestFileBuilder c(C3dProcessor::kDec);
-  c.point_count = 2;
-  c.last_frame = 5;
-  c.scale_factor = 0.5f;
-  c.AddGroup({1, "POINT", "", false});
-  c.AddInt16(1, "USED", {3});
-  c.AddFloat(1, "SCALE", {0.5});
-  c.AddFloat(1, "RATE", {60.0});
+  C3dTestFileBuilder c = MakePointFile(C3dProcessor::kDec, 2, 5, 0.5f, 60.0, 3);
   for (int f = 0; f < 5; ++f) {
     for (int p = 0; p < 2; ++p) {
       for (int w = 0; w < 4; ++w) c.DataInt16(static_cast<std::int16_t>(f * 10 + p));
@@ -569,17 +516,8 @@ TEST(C3dReader, HeaderPointCountAgainstPointUsed) {
 TEST(C3dReader, HeaderAnalogLayoutThatDoesNotFitTheFile) {
   // Header word 3 says 2 analog words per frame, but the frames hold
   // ANALOG:USED (2) x header word 10 (3) = 6.
-  C3dTestFileBuilder b(C3dProcessor::kIntel);
-  b.point_count = 1;
-  b.analog_words_per_frame = 2;
-  b.analog_samples_per_frame = 3;
-  b.last_frame = 40;
-  b.scale_factor = -1.0f;
-  b.AddGroup({1, "POINT", "", false});
-  b.AddFloat(1, "SCALE", {-1.0});
-  b.AddFloat(1, "RATE", {10.0});
-  b.AddGroup({2, "ANALOG", "", false});
-  b.AddInt16(2, "USED", {2});
+  C3dTestFileBuilder b = MakePointFile(C3dProcessor::kIntel, 1, 40, -1.0f, 10.0);
+  b.AddAnalogGroup(2, 3, 2);
   b.AddFloat(2, "RATE", {30.0});
   for (int f = 0; f < 40; ++f) {
     for (int w = 0; w < 4; ++w) b.DataFloat(static_cast<float>(f));
@@ -633,13 +571,7 @@ TEST(C3dReader, NoParametersAtAll) {
 }
 
 TEST(C3dReader, LabelsWithNulsDuplicatesAndBlanks) {
-  C3dTestFileBuilder c(C3dProcessor::kIntel);
-  c.point_count = 4;
-  c.last_frame = 1;
-  c.scale_factor = -1.0f;
-  c.AddGroup({1, "POINT", "", false});
-  c.AddFloat(1, "SCALE", {-1.0});
-  c.AddFloat(1, "RATE", {60.0});
+  C3dTestFileBuilder c = MakePointFile(C3dProcessor::kIntel, 4, 1, -1.0f, 60.0);
   c.AddParameter({1, "LABELS", -1, {4, 4}, {}, std::string("\0\0\0\0M1\0\0RKNERKNE", 16), false, {}});
   for (int i = 0; i < 16; ++i) c.DataFloat(1.0f);
   const C3dFile file = Read(c.Build());
@@ -692,36 +624,19 @@ TEST(C3dReaderHostile, WrongProcessorByte) {
 TEST(C3dReaderHostile, NonFiniteOrZeroScaleAndRate) {
   for (float bad : {std::nanf(""), INFINITY, 0.0f}) {
     // Header scale and the POINT:SCALE parameter both bad.
-    C3dTestFileBuilder c(C3dProcessor::kIntel);
-    c.point_count = 1;
-    c.last_frame = 1;
-    c.scale_factor = bad;
-    c.AddGroup({1, "POINT", "", false});
-    c.AddFloat(1, "SCALE", {bad});
-    c.AddFloat(1, "RATE", {60.0});
+    C3dTestFileBuilder c = MakePointFile(C3dProcessor::kIntel, 1, 1, bad, 60.0);
     for (int i = 0; i < 4; ++i) c.DataFloat(1.0f);
     ExpectOneLineFileError(c.Build(), "no usable point scale");
   }
   for (float bad : {std::nanf(""), -INFINITY, 0.0f, -25.0f}) {
-    C3dTestFileBuilder c(C3dProcessor::kIntel);
-    c.point_count = 1;
-    c.last_frame = 1;
-    c.scale_factor = -1.0f;
+    C3dTestFileBuilder c = MakePointFile(C3dProcessor::kIntel, 1, 1, -1.0f, bad);
     c.frame_rate_hz = bad;
-    c.AddGroup({1, "POINT", "", false});
-    c.AddFloat(1, "SCALE", {-1.0});
-    c.AddFloat(1, "RATE", {bad});
     for (int i = 0; i < 4; ++i) c.DataFloat(1.0f);
     ExpectOneLineFileError(c.Build(), "point rate");
   }
   // A bad POINT:RATE with a good header rate is recovered, with a warning.
-  C3dTestFileBuilder c(C3dProcessor::kIntel);
-  c.point_count = 1;
-  c.last_frame = 1;
-  c.scale_factor = -1.0f;
+  C3dTestFileBuilder c = MakePointFileWithoutScale(C3dProcessor::kIntel, 1, 1, 0.0);
   c.frame_rate_hz = 120.0f;
-  c.AddGroup({1, "POINT", "", false});
-  c.AddFloat(1, "RATE", {0.0});
   for (int i = 0; i < 4; ++i) c.DataFloat(1.0f);
   const C3dFile file = Read(c.Build());
   EXPECT_EQ(file.PointRateHz(), 120.0);
@@ -729,40 +644,37 @@ TEST(C3dReaderHostile, NonFiniteOrZeroScaleAndRate) {
 }
 
 TEST(C3dReaderHostile, NonFiniteAnalogScale) {
-  C3dTestFileBuilder c(C3dProcessor::kIntel);
-  c.analog_words_per_frame = 1;
-  c.analog_samples_per_frame = 1;
-  c.last_frame = 1;
-  c.scale_factor = -1.0f;
-  c.AddGroup({1, "POINT", "", false});
-  c.AddFloat(1, "RATE", {60.0});
-  c.AddGroup({2, "ANALOG", "", false});
-  c.AddFloat(2, "SCALE", {std::nan("")});
-  c.DataFloat(1.0f);
-  ExpectOneLineFileError(c.Build(), "ANALOG:SCALE value 1 is not a finite number");
-  C3dTestFileBuilder d(C3dProcessor::kIntel);
-  d.analog_words_per_frame = 1;
-  d.analog_samples_per_frame = 1;
-  d.last_frame = 1;
-  d.scale_factor = -1.0f;
-  d.AddGroup({2, "ANALOG", "", false});
-  d.AddFloat(2, "GEN_SCALE", {-INFINITY});
-  d.DataFloat(1.0f);
-  ExpectOneLineFileError(d.Build(), "ANALOG:GEN_SCALE is not a finite number");
+  // One channel, one sample, one frame; ANALOG:SCALE in a file with a POINT
+  // group, ANALOG:GEN_SCALE in one without.
+  const struct {
+    bool point_group;
+    const char* parameter;
+    double value;
+    const char* message;
+  } cases[] = {
+      {true, "SCALE", std::nan(""), "ANALOG:SCALE value 1 is not a finite number"},
+      {false, "GEN_SCALE", -INFINITY, "ANALOG:GEN_SCALE is not a finite number"},
+  };
+  for (const auto& bad : cases) {
+    SCOPED_TRACE(bad.parameter);
+    C3dTestFileBuilder c(C3dProcessor::kIntel);
+    c.last_frame = 1;
+    c.scale_factor = -1.0f;
+    if (bad.point_group) {
+      c.AddGroup({1, "POINT", "", false});
+      c.AddFloat(1, "RATE", {60.0});
+    }
+    c.AddAnalogGroup(1, 1, std::nullopt);
+    c.AddFloat(2, bad.parameter, {bad.value});
+    c.DataFloat(1.0f);
+    ExpectOneLineFileError(c.Build(), bad.message);
+  }
 }
 
 TEST(C3dReaderHostile, AbsurdCountsFailFastWithoutHugeAllocations) {
   // 65535 points per frame and 2^31 frames claimed by TRIAL, in a 4 KiB file.
-  C3dTestFileBuilder b(C3dProcessor::kIntel);
-  b.point_count = 65535;
-  b.analog_words_per_frame = 65535;
-  b.analog_samples_per_frame = 1;
-  b.last_frame = 65535;
-  b.scale_factor = -1.0f;
-  b.AddGroup({1, "POINT", "", false});
-  b.AddFloat(1, "RATE", {60.0});
-  b.AddGroup({2, "ANALOG", "", false});
-  b.AddInt16(2, "USED", {-1});  // 65535 as unsigned
+  C3dTestFileBuilder b = MakePointFileWithoutScale(C3dProcessor::kIntel, 65535, 65535, 60.0);
+  b.AddAnalogGroup(65535, 1, -1);  // USED 65535 as unsigned
   b.AddGroup({3, "TRIAL", "", false});
   b.AddInt16(3, "ACTUAL_START_FIELD", {1, 0});
   b.AddInt16(3, "ACTUAL_END_FIELD", {0, -32768});  // 2^31
@@ -772,11 +684,7 @@ TEST(C3dReaderHostile, AbsurdCountsFailFastWithoutHugeAllocations) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));
 
   // Zero-size frames and a 32-bit frame count: more than can be held.
-  C3dTestFileBuilder z(C3dProcessor::kIntel);
-  z.last_frame = 65535;
-  z.scale_factor = -1.0f;
-  z.AddGroup({1, "POINT", "", false});
-  z.AddFloat(1, "RATE", {60.0});
+  C3dTestFileBuilder z = MakePointFileWithoutScale(C3dProcessor::kIntel, 0, 65535, 60.0);
   z.AddGroup({3, "TRIAL", "", false});
   z.AddInt16(3, "ACTUAL_START_FIELD", {1, 0});
   z.AddInt16(3, "ACTUAL_END_FIELD", {-1, -1});
@@ -790,25 +698,15 @@ TEST(C3dReaderHostile, DataStartOutsideTheFile) {
   const C3dFile file = Read(bytes);
   EXPECT_EQ(file.data.frame_count, 4);
   EXPECT_TRUE(HasWarning(file, "used POINT:DATA_START 8")) << AllWarnings(file);
-  C3dTestFileBuilder b(C3dProcessor::kIntel);
-  b.point_count = 1;
-  b.last_frame = 1;
-  b.scale_factor = -1.0f;
+  C3dTestFileBuilder b = MakePointFileWithoutScale(C3dProcessor::kIntel, 1, 1, 60.0);
   b.data_start_block = 200;
-  b.AddGroup({1, "POINT", "", false});
-  b.AddFloat(1, "RATE", {60.0});
   bytes = b.Build();
   bytes.resize(4 * 512);
   ExpectOneLineFileError(bytes, "data start block 200 lies outside the file");
 }
 
 TEST(C3dReaderHostile, ParameterNameAndDataPastTheEnd) {
-  C3dTestFileBuilder b(C3dProcessor::kIntel);
-  b.point_count = 0;
-  b.last_frame = 0;
-  b.scale_factor = -1.0f;
-  b.AddGroup({1, "POINT", "", false});
-  b.AddFloat(1, "RATE", {60.0});
+  C3dTestFileBuilder b = MakePointFileWithoutScale(C3dProcessor::kIntel, 0, 0, 60.0);
   std::vector<std::uint8_t> bytes = b.Build();
   // A record at byte 516 with a 127-byte name, in a file that ends 52 bytes
   // after the section start.

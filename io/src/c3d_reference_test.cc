@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "c3d_test_sha256.h"
+#include "io_test_support.h"
 #include "opticap/core/error.h"
 #include "opticap/io/c3d_reader.h"
 
@@ -31,7 +32,7 @@ using nlohmann::json;
 
 constexpr const char* kNoData = "no_data";
 
-fs::path DataDirectory() { return fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d"; }
+fs::path DataDirectory() { return testing::RealC3dFolder(); }
 
 bool HasData() { return fs::is_directory(DataDirectory()); }
 
@@ -84,11 +85,6 @@ std::string Latin1Bytes(const std::string& utf8) {
   return bytes;
 }
 
-std::string TrimRight(std::string text) {
-  while (!text.empty() && (text.back() == ' ' || text.back() == '\0')) text.pop_back();
-  return text;
-}
-
 std::string ParameterTypeName(C3dParameterType type) { return std::string(ToString(type)); }
 
 // "%.3f" as the summaries print coordinates, "-0.000" written "0.000".
@@ -127,6 +123,22 @@ float Axis(const C3dPointSample& sample, int axis) {
   return axis == 0 ? sample.x : axis == 1 ? sample.y : sample.z;
 }
 
+// Reads `path`; a reader error fails the test (fatally) with its message.
+void ReadOrFail(const fs::path& path, C3dFile& file) {
+  try {
+    file = ReadC3d(path);
+  } catch (const core::Error& error) {
+    FAIL() << error.what();
+  }
+}
+
+// The warnings of a reading, one indented line each.
+std::string WarningLines(const C3dFile& file) {
+  std::string lines;
+  for (const C3dWarning& w : file.warnings) lines += "  " + w.message + "\n";
+  return lines;
+}
+
 // Events the EVENT group of a summary lists: (label, minutes * 60 + seconds).
 std::vector<std::pair<std::string, double>> ExpectedGroupEvents(const json& reference) {
   std::vector<std::pair<std::string, double>> events;
@@ -143,7 +155,7 @@ std::vector<std::pair<std::string, double>> ExpectedGroupEvents(const json& refe
     for (std::size_t i = 0; i < count; ++i) {
       std::string label;
       if (parameters.count("LABELS") && i < parameters["LABELS"]["values"].size()) {
-        label = TrimRight(Latin1Bytes(parameters["LABELS"]["values"][i]));
+        label = testing::TrimRight(Latin1Bytes(parameters["LABELS"]["values"][i]));
       }
       events.emplace_back(label, times[2 * i].get<double>() * 60.0 + times[2 * i + 1].get<double>());
     }
@@ -168,7 +180,19 @@ TEST(C3dTestSha256, KnownDigests) {
   EXPECT_EQ(pieces.HexDigest(), digest("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"));
 }
 
-class C3dReference : public ::testing::TestWithParam<std::string> {};
+// A real file of the data set, named by the test parameter (kNoData when
+// there is none: the test is skipped).
+class C3dRealFile : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    if (GetParam() == kNoData) {
+      GTEST_SKIP() << "C3D reference data not found at " << DataDirectory();
+    }
+  }
+  fs::path Path() const { return DataDirectory() / GetParam(); }
+};
+
+class C3dReference : public C3dRealFile {};
 
 TEST(C3dReferenceData, IsPresent) {
   if (!HasData()) {
@@ -181,22 +205,13 @@ TEST(C3dReferenceData, IsPresent) {
 }
 
 TEST_P(C3dReference, MatchesTheReferenceSummary) {
-  if (GetParam() == kNoData) {
-    GTEST_SKIP() << "C3D reference data not found at " << DataDirectory();
-  }
-  const fs::path path = DataDirectory() / GetParam();
+  const fs::path path = Path();
   fs::path summary_path = path;
   summary_path += ".json";
   const json reference = LoadJson(summary_path);
   C3dFile file;
-  try {
-    file = ReadC3d(path);
-  } catch (const core::Error& error) {
-    FAIL() << error.what();
-  }
-  std::string warnings;
-  for (const C3dWarning& w : file.warnings) warnings += "  " + w.message + "\n";
-  SCOPED_TRACE("warnings:\n" + warnings);
+  ASSERT_NO_FATAL_FAILURE(ReadOrFail(path, file));
+  SCOPED_TRACE("warnings:\n" + WarningLines(file));
 
   // Processor, storage, scale.
   EXPECT_EQ(static_cast<int>(file.processor), reference["processor"]["code"].get<int>());
@@ -227,7 +242,7 @@ TEST_P(C3dReference, MatchesTheReferenceSummary) {
   }
   const json& units = reference["POINT:UNITS"];
   const std::string expected_units =
-      units.empty() || TrimRight(Latin1Bytes(units[0])).empty() ? "mm" : Latin1Bytes(units[0]);
+      units.empty() || testing::TrimRight(Latin1Bytes(units[0])).empty() ? "mm" : Latin1Bytes(units[0]);
   EXPECT_EQ(file.PointUnits(), expected_units);
 
   // Header.
@@ -249,7 +264,7 @@ TEST_P(C3dReference, MatchesTheReferenceSummary) {
   ASSERT_EQ(file.header.header_events.size(), header_events.size());
   for (std::size_t i = 0; i < header_events.size(); ++i) {
     const C3dEvent& event = file.header.header_events[i];
-    EXPECT_EQ(event.label, TrimRight(Latin1Bytes(header_events[i]["label"])));
+    EXPECT_EQ(event.label, testing::TrimRight(Latin1Bytes(header_events[i]["label"])));
     EXPECT_EQ(event.time_s, header_events[i]["time_s"].get<double>());
     EXPECT_EQ(event.displayed, header_events[i]["display_flag"].get<int>() != 0);
   }
@@ -430,22 +445,13 @@ TEST_P(C3dReference, MatchesTheReferenceSummary) {
 INSTANTIATE_TEST_SUITE_P(RealFiles, C3dReference, ::testing::ValuesIn(C3dFiles(true)), TestName);
 
 // Files without a summary: they read, and what they hold is consistent.
-class C3dUnreferenced : public ::testing::TestWithParam<std::string> {};
+class C3dUnreferenced : public C3dRealFile {};
 
 TEST_P(C3dUnreferenced, ReadsConsistently) {
-  if (GetParam() == kNoData) {
-    GTEST_SKIP() << "C3D reference data not found at " << DataDirectory();
-  }
-  const fs::path path = DataDirectory() / GetParam();
+  const fs::path path = Path();
   C3dFile file;
-  try {
-    file = ReadC3d(path);
-  } catch (const core::Error& error) {
-    FAIL() << error.what();
-  }
-  std::string warnings;
-  for (const C3dWarning& w : file.warnings) warnings += "  " + w.message + "\n";
-  SCOPED_TRACE("warnings:\n" + warnings);
+  ASSERT_NO_FATAL_FAILURE(ReadOrFail(path, file));
+  SCOPED_TRACE("warnings:\n" + WarningLines(file));
   EXPECT_GT(file.data.frame_count, 0);
   EXPECT_GT(file.PointRateHz(), 0.0);
   EXPECT_TRUE(std::isfinite(file.PointRateHz()));
@@ -518,15 +524,7 @@ TEST(C3dTwins, SgiRealMatchesPcReal) {
   EXPECT_EQ(a.PointRateHz(), b.PointRateHz());
   ASSERT_EQ(a.data.points.size(), b.data.points.size());
   for (std::size_t i = 0; i < a.data.points.size(); ++i) {
-    const C3dPointSample& s = a.data.points[i];
-    const C3dPointSample& t = b.data.points[i];
-    ASSERT_EQ(s.valid, t.valid) << i;
-    ASSERT_EQ(s.x, t.x) << i;
-    ASSERT_EQ(s.y, t.y) << i;
-    ASSERT_EQ(s.z, t.z) << i;
-    ASSERT_EQ(s.word4, t.word4) << i;
-    ASSERT_EQ(s.residual, t.residual) << i;
-    ASSERT_EQ(s.camera_mask, t.camera_mask) << i;
+    ASSERT_TRUE(testing::EqualSamples(a.data.points[i], b.data.points[i])) << i;
   }
   EXPECT_EQ(a.data.analog, b.data.analog);
   // Same parameters and values (the two files store them in different orders).

@@ -7,11 +7,11 @@
 
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include "c3d_test_file_builder.h"
+#include "io_test_support.h"
 #include "opticap/core/error.h"
 #include "opticap/io/c3d_reader.h"
 
@@ -20,19 +20,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// `bytes` as the file `name` in a fresh folder of its own.
 fs::path WriteTemporary(const std::string& name, const std::vector<std::uint8_t>& bytes) {
-  const fs::path path = fs::path(::testing::TempDir()) / name;
-  std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  const fs::path path = testing::FreshTestFolder("c3d_stream", fs::path(name).stem().string()) / name;
+  testing::WriteFileBytes(path, bytes);
   return path;
 }
 
 void ExpectSameSample(const C3dPointSample& a, const C3dPointSample& b, int frame, int point) {
   // Bitwise-equal floats (NaN included): compare representations.
-  auto same = [](float x, float y) { return std::memcmp(&x, &y, sizeof(float)) == 0; };
-  EXPECT_TRUE(same(a.x, b.x) && same(a.y, b.y) && same(a.z, b.z) && same(a.word4, b.word4) &&
-              a.valid == b.valid && same(a.residual, b.residual) && a.camera_mask == b.camera_mask)
-      << "frame " << frame << " point " << point;
+  EXPECT_TRUE(testing::IdenticalSamples(a, b)) << "frame " << frame << " point " << point;
 }
 
 // Streams every frame of `path` and compares with ReadC3d.
@@ -99,14 +96,8 @@ TEST(C3dStream, MatchesWholeReadOnEveryVariant) {
 
 TEST(C3dStream, AcrossChunksAndWithLongFrameCounts) {
   // 70000 frames of 3 float points (48 bytes each, 3.4 MB): many chunks.
-  testing::C3dTestFileBuilder b(C3dProcessor::kSgiMips);
   const int frames = 70000;
-  b.point_count = 3;
-  b.last_frame = 65535;
-  b.scale_factor = -0.5f;
-  b.AddGroup({1, "POINT", "", false});
-  b.AddFloat(1, "SCALE", {-0.5});
-  b.AddFloat(1, "RATE", {200.0});
+  testing::C3dTestFileBuilder b = testing::MakePointFile(C3dProcessor::kSgiMips, 3, 65535, -0.5f, 200.0);
   b.AddGroup({2, "TRIAL", "", false});
   b.AddInt16(2, "ACTUAL_START_FIELD", {10, 0});
   b.AddInt16(2, "ACTUAL_END_FIELD", {4473, 1});  // 4473 + 65536 = 70009 = 10 + 70000 - 1
@@ -162,7 +153,7 @@ TEST(C3dStream, SeekOutsideTheFramesAndBadFiles) {
 // Real files: each processor, both storages, analog data, the known layout
 // defects.
 TEST(C3dStream, MatchesWholeReadOnRealFiles) {
-  const fs::path directory = fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d";
+  const fs::path directory = testing::RealC3dFolder();
   if (!fs::is_directory(directory)) {
     GTEST_SKIP() << "C3D reference data not found at " << directory;
   }

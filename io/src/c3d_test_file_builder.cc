@@ -80,6 +80,13 @@ void C3dTestFileBuilder::AddStrings(int group_id, const std::string& name,
                 {}});
 }
 
+void C3dTestFileBuilder::AddAnalogGroup(int words_per_frame, int samples_per_frame, std::optional<int> used) {
+  analog_words_per_frame = words_per_frame;
+  analog_samples_per_frame = samples_per_frame;
+  AddGroup({2, "ANALOG", "", false});
+  if (used) AddInt16(2, "USED", {static_cast<double>(*used)});
+}
+
 void C3dTestFileBuilder::DataInt16(std::int16_t value) { Append(data_, EncodeInt16(processor_, value)); }
 
 void C3dTestFileBuilder::DataFloat(float value) { Append(data_, EncodeFloat(processor_, value)); }
@@ -197,6 +204,32 @@ std::int16_t SmallFileWord4(int frame, int point) {
 
 double SmallFileAnalogRaw(int frame, int sample, int channel) {
   return frame * 10 + sample * 3 + channel * 7 - 20;
+}
+
+namespace {
+
+C3dTestFileBuilder PointFile(C3dProcessor processor, int points, int frames, std::optional<float> scale,
+                             double rate, std::optional<int> used) {
+  C3dTestFileBuilder b(processor);
+  b.point_count = points;
+  b.last_frame = frames;
+  b.scale_factor = scale.value_or(-1.0f);
+  b.AddGroup({1, "POINT", "", false});
+  if (used) b.AddInt16(1, "USED", {static_cast<double>(*used)});
+  if (scale) b.AddFloat(1, "SCALE", {*scale});
+  b.AddFloat(1, "RATE", {rate});
+  return b;
+}
+
+}  // namespace
+
+C3dTestFileBuilder MakePointFile(C3dProcessor processor, int points, int frames, float scale, double rate,
+                                 std::optional<int> used) {
+  return PointFile(processor, points, frames, scale, rate, used);
+}
+
+C3dTestFileBuilder MakePointFileWithoutScale(C3dProcessor processor, int points, int frames, double rate) {
+  return PointFile(processor, points, frames, std::nullopt, rate, std::nullopt);
 }
 
 C3dTestFileBuilder MakeSmallFile(C3dProcessor processor, C3dStorage storage, int points,

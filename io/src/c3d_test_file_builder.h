@@ -5,6 +5,7 @@
 // arithmetically), so a test compares two separate implementations.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -74,6 +75,9 @@ class C3dTestFileBuilder {
                 std::vector<int> dimensions = {});
   void AddStrings(int group_id, const std::string& name, const std::vector<std::string>& strings,
                   int length);
+  // Header words 3 (analog words per frame) and 10 (samples per channel and
+  // frame), and the ANALOG group (id 2) holding USED when given.
+  void AddAnalogGroup(int words_per_frame, int samples_per_frame, std::optional<int> used);
 
   // Data block words, appended in order.
   void DataInt16(std::int16_t value);
@@ -99,6 +103,14 @@ class C3dTestFileBuilder {
   std::vector<Record> records_;
   std::vector<std::uint8_t> data_;
 };
+
+// A file's header point count, last frame and scale factor, and its POINT
+// group (id 1) holding USED (when given), SCALE (the header's scale) and
+// RATE, in that order; no data.
+C3dTestFileBuilder MakePointFile(C3dProcessor processor, int points, int frames, float scale, double rate,
+                                 std::optional<int> used = std::nullopt);
+// The same with a POINT group holding only RATE; the header scale stays -1.
+C3dTestFileBuilder MakePointFileWithoutScale(C3dProcessor processor, int points, int frames, double rate);
 
 // A small, valid file: `points` points, `frames` frames, 2 analog channels x
 // 2 samples per frame, the given storage; coordinates follow a fixed pattern

@@ -1,7 +1,6 @@
 #include "opticap/io/c3d_trajectories.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <bit>
@@ -13,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io_test_support.h"
 #include "opticap/core/error.h"
 #include "opticap/io/c3d_reader.h"
 #include "opticap/io/c3d_writer.h"
@@ -23,33 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 using core::SampleState;
 
-fs::path FreshFolder(const std::string& name) {
-  // The process id keeps concurrent runs (several build folders) apart.
-  const fs::path folder =
-      fs::path(testing::TempDir()) / ("opticap_c3d_trajectories_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(folder);
-  fs::create_directories(folder);
-  return folder;
-}
-
-C3dParameter Chars(std::string name, std::vector<int> dimensions, std::string chars) {
-  C3dParameter p;
-  p.name = std::move(name);
-  p.type = C3dParameterType::kChar;
-  p.dimensions = std::move(dimensions);
-  p.chars = std::move(chars);
-  return p;
-}
-
-C3dParameter Numbers(std::string name, C3dParameterType type, std::vector<int> dimensions,
-                     std::vector<double> numbers) {
-  C3dParameter p;
-  p.name = std::move(name);
-  p.type = type;
-  p.dimensions = std::move(dimensions);
-  p.numbers = std::move(numbers);
-  return p;
-}
+fs::path FreshFolder(const std::string& name) { return testing::FreshTestFolder("c3d_trajectories", name); }
 
 // A file with the given labels (width 8), one frame per entry of `frames`.
 C3dFile FileWithLabels(const std::vector<std::string>& labels, const std::string& units,
@@ -58,18 +32,10 @@ C3dFile FileWithLabels(const std::vector<std::string>& labels, const std::string
   file.header.frame_rate_hz = 60.0f;
   file.header.first_frame = 5;
   file.header.scale_factor = -0.5f;
-  C3dGroup point;
-  point.id = 1;
-  point.name = "POINT";
-  std::string chars;
-  for (std::string label : labels) {
-    label.resize(8, ' ');
-    chars += label;
-  }
-  point.parameters.push_back(Chars("LABELS", {8, static_cast<int>(labels.size())}, chars));
-  point.parameters.push_back(Chars("UNITS", {static_cast<int>(units.size())}, units));
-  point.parameters.push_back(Numbers("SCALE", C3dParameterType::kFloat, {}, {-0.5}));
-  file.groups.push_back(point);
+  file.groups.push_back(testing::MakeGroup(1, "POINT", "",
+                                           {testing::TextColumns("LABELS", labels, 8),
+                                            C3dParameter::Text("UNITS", units, ""),
+                                            C3dParameter::Numeric("SCALE", C3dParameterType::kFloat, {-0.5}, {}, "")}));
   file.data.point_count = static_cast<int>(labels.size());
   file.data.frame_count = static_cast<int>(frames.size());
   for (const auto& frame : frames) {
@@ -79,23 +45,11 @@ C3dFile FileWithLabels(const std::vector<std::string>& labels, const std::string
 }
 
 C3dPointSample Valid(float x, float y, float z, float residual, std::uint8_t mask) {
-  C3dPointSample s;
-  s.x = x;
-  s.y = y;
-  s.z = z;
-  s.valid = true;
-  s.residual = residual;
-  s.camera_mask = mask;
-  s.word4 = residual >= 0 ? static_cast<float>((mask << 8) | static_cast<int>(residual / 0.5f)) : 7.5f;
-  return s;
+  const float word4 = residual >= 0 ? static_cast<float>((mask << 8) | static_cast<int>(residual / 0.5f)) : 7.5f;
+  return {x, y, z, word4, true, residual, mask};
 }
 
-C3dPointSample Invalid() {
-  C3dPointSample s;
-  s.x = s.y = s.z = 0.0f;
-  s.word4 = -1.0f;
-  return s;
-}
+C3dPointSample Invalid() { return {0.0f, 0.0f, 0.0f, -1.0f, false, -1.0f, 0}; }
 
 TEST(C3dUnits, KnownSpellings) {
   EXPECT_EQ(MetresPerC3dUnit("mm"), 1e-3);
@@ -176,11 +130,8 @@ TEST(TrajectoriesFromC3d, UnitsStatesAndResiduals) {
   EXPECT_EQ(TrajectoriesFromC3d(file, filled).At(0, 0).state, SampleState::kMeasured);
 
   C3dFile opticap_file = file;
-  C3dGroup manufacturer;
-  manufacturer.id = 3;
-  manufacturer.name = "MANUFACTURER";
-  manufacturer.parameters.push_back(Chars("SOFTWARE", {12}, "opticap 0.1 "));
-  opticap_file.groups.push_back(manufacturer);
+  opticap_file.groups.push_back(
+      testing::MakeGroup(3, "MANUFACTURER", "", {C3dParameter::Text("SOFTWARE", "opticap 0.1 ", "")}));
   EXPECT_TRUE(FollowsOpticapResidualConvention(opticap_file));
   EXPECT_FALSE(FollowsOpticapResidualConvention(file));
   EXPECT_EQ(TrajectoriesFromC3d(opticap_file).At(0, 1).state, SampleState::kFilled);
@@ -273,12 +224,7 @@ TEST(C3dFromTrajectories, RoundTripsThroughAFile) {
     const C3dPointSample& a = built.data.points[i];
     const C3dPointSample& b = file.data.points[i];
     EXPECT_EQ(std::bit_cast<std::uint32_t>(a.x), std::bit_cast<std::uint32_t>(b.x)) << i;
-    EXPECT_EQ(a.y, b.y) << i;
-    EXPECT_EQ(a.z, b.z) << i;
-    EXPECT_EQ(a.word4, b.word4) << i;
-    EXPECT_EQ(a.valid, b.valid) << i;
-    EXPECT_EQ(a.residual, b.residual) << i;
-    EXPECT_EQ(a.camera_mask, b.camera_mask) << i;
+    EXPECT_TRUE(testing::EqualSamples(a, b)) << i;
   }
 
   std::vector<C3dWarning> warnings;
@@ -293,7 +239,7 @@ TEST(C3dFromTrajectories, RoundTripsThroughAFile) {
     for (int m = 0; m < take.MarkerCount(); ++m) {
       const core::MarkerSample& a = take.At(f, m);
       const core::MarkerSample& b = back.At(f, m);
-      SCOPED_TRACE(testing::Message() << "frame " << f << " marker " << m);
+      SCOPED_TRACE(::testing::Message() << "frame " << f << " marker " << m);
       ASSERT_EQ(a.state, b.state);
       if (a.state == SampleState::kMissing) continue;
       // float32 in mm: at most half a float step of the largest value, 1.25 m.
@@ -336,7 +282,7 @@ TEST(C3dFromTrajectories, MoreThan255MarkersAndOtherUnits) {
 
 // Real files: positions in metres are the reference summary's values times
 // the unit.
-fs::path RealDataFolder() { return fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d"; }
+fs::path RealDataFolder() { return testing::RealC3dFolder(); }
 
 TEST(TrajectoriesFromC3dRealData, MatchTheReferenceSummaries) {
   const std::vector<std::pair<std::string, double>> files = {

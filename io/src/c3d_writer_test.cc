@@ -1,7 +1,6 @@
 #include "opticap/io/c3d_writer.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <bit>
@@ -11,7 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <iterator>
 #include <map>
 #include <optional>
 #include <set>
@@ -22,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io_test_support.h"
 #include "opticap/core/error.h"
 #include "opticap/io/atomic_file.h"
 #include "opticap/io/c3d_reader.h"
@@ -30,23 +29,15 @@ namespace opticap::io {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::FileBytes;
+using testing::MakeGroup;
+using testing::SameBits;
+using testing::TextColumns;
 
 // ---------------------------------------------------------------------------
 // Helpers.
 
-fs::path FreshFolder(const std::string& name) {
-  // The process id keeps concurrent runs (several build folders) apart.
-  const fs::path folder =
-      fs::path(testing::TempDir()) / ("opticap_c3d_writer_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(folder);
-  fs::create_directories(folder);
-  return folder;
-}
-
-std::vector<std::uint8_t> FileBytes(const fs::path& path) {
-  std::ifstream stream(path, std::ios::binary);
-  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(stream), {});
-}
+fs::path FreshFolder(const std::string& name) { return testing::FreshTestFolder("c3d_writer", name); }
 
 std::vector<fs::path> FolderEntries(const fs::path& folder) {
   std::vector<fs::path> entries;
@@ -54,8 +45,6 @@ std::vector<fs::path> FolderEntries(const fs::path& folder) {
   std::sort(entries.begin(), entries.end());
   return entries;
 }
-
-bool SameBits(float a, float b) { return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b); }
 
 // Independent decoding of an Intel C3D file's bytes (the only kind the
 // writer makes), so that the written layout is checked without ReadC3d.
@@ -175,34 +164,6 @@ class RawC3d {
   bool ended_with_zero_offset_ = false;
 };
 
-C3dParameter Chars(std::string name, std::vector<int> dimensions, std::string chars) {
-  C3dParameter p;
-  p.name = std::move(name);
-  p.type = C3dParameterType::kChar;
-  p.dimensions = std::move(dimensions);
-  p.chars = std::move(chars);
-  return p;
-}
-
-C3dParameter Numbers(std::string name, C3dParameterType type, std::vector<int> dimensions,
-                     std::vector<double> numbers) {
-  C3dParameter p;
-  p.name = std::move(name);
-  p.type = type;
-  p.dimensions = std::move(dimensions);
-  p.numbers = std::move(numbers);
-  return p;
-}
-
-std::string Padded(const std::vector<std::string>& strings, std::size_t width) {
-  std::string chars;
-  for (std::string s : strings) {
-    s.resize(width, ' ');
-    chars += s;
-  }
-  return chars;
-}
-
 C3dEvent Event(std::string label, double time_s, bool displayed) {
   C3dEvent event;
   event.label = std::move(label);
@@ -244,21 +205,14 @@ C3dFile MakeSyntheticFile(int frames, int points, int channels, int samples_per_
   file.header.scale_factor = -kSyntheticScale;
   file.header.max_interpolation_gap = 10;
 
+  using enum C3dParameterType;
   std::vector<std::string> labels;
   for (int p = 0; p < points; ++p) labels.push_back("M" + std::to_string(p + 1));
-  C3dGroup point;
-  point.id = 1;
-  point.name = "POINT";
-  point.description = "3-D point parameters";
-  point.parameters.push_back(Chars("UNITS", {2}, "mm"));
-  point.parameters.push_back(Chars("LABELS", {4, points}, Padded(labels, 4)));
-  point.parameters.push_back(Numbers("SCALE", C3dParameterType::kFloat, {}, {-kSyntheticScale}));
-  point.parameters.push_back(Numbers("RATE", C3dParameterType::kFloat, {}, {120.0}));
-  file.groups.push_back(point);
+  file.groups.push_back(MakeGroup(1, "POINT", "3-D point parameters",
+                                  {C3dParameter::Text("UNITS", "mm", ""), TextColumns("LABELS", labels, 4),
+                                   C3dParameter::Numeric("SCALE", kFloat, {-kSyntheticScale}, {}, ""),
+                                   C3dParameter::Numeric("RATE", kFloat, {120.0}, {}, "")}));
 
-  C3dGroup analog;
-  analog.id = 2;
-  analog.name = "ANALOG";
   std::vector<double> offsets, scales;
   std::vector<std::string> analog_labels;
   for (int c = 0; c < channels; ++c) {
@@ -266,30 +220,23 @@ C3dFile MakeSyntheticFile(int frames, int points, int channels, int samples_per_
     scales.push_back(kChannels[static_cast<std::size_t>(c) % kChannels.size()].scale);
     analog_labels.push_back("CH" + std::to_string(c + 1));
   }
-  analog.parameters.push_back(Numbers("USED", C3dParameterType::kInt16, {}, {double(channels)}));
-  analog.parameters.push_back(Chars("LABELS", {3, channels}, Padded(analog_labels, 3)));
-  analog.parameters.push_back(Numbers("OFFSET", C3dParameterType::kInt16, {channels}, offsets));
-  analog.parameters.push_back(Numbers("SCALE", C3dParameterType::kFloat, {channels}, scales));
-  analog.parameters.push_back(Numbers("GEN_SCALE", C3dParameterType::kFloat, {}, {kGenScale}));
-  analog.parameters.push_back(
-      Numbers("RATE", C3dParameterType::kFloat, {}, {120.0 * samples_per_frame}));
-  file.groups.push_back(analog);
+  file.groups.push_back(MakeGroup(2, "ANALOG", "",
+                                  {C3dParameter::Numeric("USED", kInt16, {double(channels)}, {}, ""),
+                                   TextColumns("LABELS", analog_labels, 3),
+                                   C3dParameter::Numeric("OFFSET", kInt16, offsets, {channels}, ""),
+                                   C3dParameter::Numeric("SCALE", kFloat, scales, {channels}, ""),
+                                   C3dParameter::Numeric("GEN_SCALE", kFloat, {kGenScale}, {}, ""),
+                                   C3dParameter::Numeric("RATE", kFloat, {120.0 * samples_per_frame}, {}, "")}));
 
-  C3dGroup custom;
-  custom.id = 5;
-  custom.name = "SUBJECTS";
-  custom.description = "custom group";
-  custom.locked = true;
-  custom.parameters.push_back(Numbers("FLAGS", C3dParameterType::kByte, {3}, {0, 7, 255}));
-  custom.parameters.push_back(
-      Numbers("GRID", C3dParameterType::kInt16, {2, 3}, {-32768, -1, 0, 1, 32767, 12345}));
-  custom.parameters.push_back(
-      Numbers("WEIGHTS", C3dParameterType::kFloat, {2}, {double(1.5f), double(-1e-7f)}));
-  C3dParameter names = Chars("NAMES", {5, 2}, "AliceBob  ");
+  C3dParameter names = TextColumns("NAMES", {"Alice", "Bob"}, 5);
   names.locked = true;
   names.description = "who";
-  custom.parameters.push_back(names);
-  custom.parameters.push_back(Numbers("EMPTY", C3dParameterType::kFloat, {0}, {}));
+  C3dGroup custom = MakeGroup(5, "SUBJECTS", "custom group",
+                              {C3dParameter::Numeric("FLAGS", kByte, {0, 7, 255}, {3}, ""),
+                               C3dParameter::Numeric("GRID", kInt16, {-32768, -1, 0, 1, 32767, 12345}, {2, 3}, ""),
+                               C3dParameter::Numeric("WEIGHTS", kFloat, {double(1.5f), double(-1e-7f)}, {2}, ""),
+                               names, C3dParameter::Numeric("EMPTY", kFloat, {}, {0}, "")});
+  custom.locked = true;
   file.groups.push_back(custom);
 
   file.header.header_events = {Event("RHS", 0.5, true), Event("LTO", 1.25, false)};
@@ -415,10 +362,7 @@ void ExpectSameSamples(const C3dFile& expected, const C3dFile& actual) {
   for (std::size_t i = 0; i < expected.data.points.size() && mismatches < 10; ++i) {
     const C3dPointSample& a = expected.data.points[i];
     const C3dPointSample& b = actual.data.points[i];
-    const bool same = SameBits(a.x, b.x) && SameBits(a.y, b.y) && SameBits(a.z, b.z) &&
-                      a.valid == b.valid && SameBits(a.residual, b.residual) &&
-                      a.camera_mask == b.camera_mask && SameBits(a.word4, b.word4);
-    if (!same) {
+    if (!testing::IdenticalSamples(a, b)) {
       ++mismatches;
       ADD_FAILURE() << "sample " << i << ": (" << a.x << "," << a.y << "," << a.z << " w4 " << a.word4
                     << " valid " << a.valid << " r " << a.residual << " m " << int(a.camera_mask)
@@ -662,8 +606,8 @@ TEST(C3dWriter, MoreThan255PointsSplitLabelsOver255PerParameter) {
   C3dGroup& point = original.groups[0];
   *std::find_if(point.parameters.begin(), point.parameters.end(),
                 [](const C3dParameter& p) { return p.name == "LABELS"; }) =
-      Chars("LABELS", {5, 300}, Padded(labels, 5));
-  point.parameters.push_back(Chars("DESCRIPTIONS", {15, 300}, Padded(descriptions, 15)));
+      TextColumns("LABELS", labels, 5);
+  point.parameters.push_back(TextColumns("DESCRIPTIONS", descriptions, 15));
   const fs::path path = folder / "take.c3d";
   WriteC3d(original, path);
 
@@ -694,7 +638,7 @@ TEST(C3dWriter, MissingOrShortLabelsAreCompleted) {
   C3dGroup& point = original.groups[0];
   *std::find_if(point.parameters.begin(), point.parameters.end(),
                 [](const C3dParameter& p) { return p.name == "LABELS"; }) =
-      Chars("LABELS", {2, 2}, "A B ");
+      TextColumns("LABELS", {"A", "B"}, 2);
   const fs::path path = folder / "take.c3d";
   WriteC3d(original, path);
   const C3dFile reread = ReadC3d(path);
@@ -734,13 +678,11 @@ TEST(C3dWriter, MoreThan65535FramesUseTrialFields) {
 TEST(C3dWriter, FrameNumbersBeyond65535Survive) {
   const fs::path folder = FreshFolder("late_start");
   C3dFile original = MakeSyntheticFile(100, 2, 0, 0);
-  C3dGroup trial;
-  trial.id = 9;
-  trial.name = "TRIAL";
   // Start at frame 70001 = 1 * 65536 + 4465.
-  trial.parameters.push_back(Numbers("ACTUAL_START_FIELD", C3dParameterType::kInt16, {2}, {4465, 1}));
-  trial.parameters.push_back(Numbers("ACTUAL_END_FIELD", C3dParameterType::kInt16, {2}, {0, 0}));
-  original.groups.push_back(trial);
+  original.groups.push_back(
+      MakeGroup(9, "TRIAL", "",
+                {C3dParameter::Numeric("ACTUAL_START_FIELD", C3dParameterType::kInt16, {4465, 1}, {2}, ""),
+                 C3dParameter::Numeric("ACTUAL_END_FIELD", C3dParameterType::kInt16, {0, 0}, {2}, "")}));
   ASSERT_EQ(original.FirstFrame(), 70001);
   const fs::path path = folder / "take.c3d";
   WriteC3d(original, path);
@@ -883,7 +825,7 @@ TEST(C3dWriter, MissingFolderIsAFileError) {
 // Real files: read → write (float) → read, and the rewritten file against
 // the reference summaries made by an independent decoder.
 
-fs::path RealDataFolder() { return fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d"; }
+fs::path RealDataFolder() { return testing::RealC3dFolder(); }
 
 std::vector<fs::path> RealFiles() {
   std::vector<fs::path> files;
@@ -895,10 +837,7 @@ std::vector<fs::path> RealFiles() {
   return files;
 }
 
-std::string TrimRight(std::string text) {
-  while (!text.empty() && (text.back() == ' ' || text.back() == '\0')) text.pop_back();
-  return text;
-}
+using testing::TrimRight;
 
 bool IsNumber(const nlohmann::json& value) { return value.is_number(); }
 

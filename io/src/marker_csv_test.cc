@@ -1,7 +1,6 @@
 #include "opticap/io/marker_csv.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -12,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io_test_support.h"
 #include "opticap/core/error.h"
 #include "opticap/io/c3d_reader.h"
 
@@ -19,48 +19,19 @@ namespace opticap::io {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::FileText;
 
-fs::path FreshFolder(const std::string& name) {
-  // The process id keeps concurrent runs (several build folders) apart.
-  const fs::path folder =
-      fs::path(testing::TempDir()) / ("opticap_marker_csv_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(folder);
-  fs::create_directories(folder);
-  return folder;
-}
-
-std::string FileText(const fs::path& path) {
-  std::ifstream stream(path, std::ios::binary);
-  std::ostringstream text;
-  text << stream.rdbuf();
-  return text.str();
-}
+fs::path FreshFolder(const std::string& name) { return testing::FreshTestFolder("marker_csv", name); }
 
 C3dPointSample Sample(float x, float y, float z, bool valid, float residual) {
-  C3dPointSample s;
-  s.x = x;
-  s.y = y;
-  s.z = z;
-  s.valid = valid;
-  s.residual = residual;
-  s.word4 = valid ? 0.0f : -1.0f;
-  return s;
+  return {x, y, z, valid ? 0.0f : -1.0f, valid, residual, 0};
 }
 
 // Labels "A", "B,1" (needs quoting), "" (gets a name), 2 frames.
 C3dFile SmallFile() {
   C3dFile file;
   file.header.frame_rate_hz = 100.0f;
-  C3dGroup point;
-  point.id = 1;
-  point.name = "POINT";
-  C3dParameter labels;
-  labels.name = "LABELS";
-  labels.type = C3dParameterType::kChar;
-  labels.dimensions = {3, 3};
-  labels.chars = "A  B,1   ";
-  point.parameters.push_back(labels);
-  file.groups.push_back(point);
+  file.groups.push_back(testing::MakeGroup(1, "POINT", "", {testing::TextColumns("LABELS", {"A", "B,1", ""}, 3)}));
   file.data.frame_count = 2;
   file.data.point_count = 3;
   file.data.points = {
@@ -138,7 +109,7 @@ TEST(MarkerCsv, WritesAtomicallyAndReportsAMissingFolder) {
 }
 
 TEST(MarkerCsvRealData, OneRowPerValidSample) {
-  const fs::path data = fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d";
+  const fs::path data = testing::RealC3dFolder();
   if (!fs::is_directory(data)) GTEST_SKIP() << "no real C3D files in " << data << " (OPTICAP_SHARED_DATA_DIR)";
   const fs::path folder = FreshFolder("real");
   for (const std::string name : {"sample01_Eb015pr.c3d", "85_02.c3d", "sample00_MotionAnalysis_Walk1.c3d"}) {
@@ -166,16 +137,12 @@ TEST(MarkerCsvRealData, OneRowPerValidSample) {
     for (std::size_t p = 0; p < sample_frame["valid"].size(); ++p) {
       if (!sample_frame["valid"][p].get<bool>()) continue;
       ASSERT_LT(row, frame0.size());
-      std::istringstream fields(frame0[row++]);
-      std::string frame, point_name, x, y, z;
-      std::getline(fields, frame, ',');
-      std::getline(fields, point_name, ',');
-      std::getline(fields, x, ',');
-      std::getline(fields, y, ',');
-      std::getline(fields, z, ',');
-      EXPECT_EQ(std::strtof(x.c_str(), nullptr), sample_frame["xyz"][p][0].get<float>()) << p;
-      EXPECT_EQ(std::strtof(y.c_str(), nullptr), sample_frame["xyz"][p][1].get<float>()) << p;
-      EXPECT_EQ(std::strtof(z.c_str(), nullptr), sample_frame["xyz"][p][2].get<float>()) << p;
+      // frame, name, x, y, z, residual
+      const std::vector<std::string> fields = testing::SplitFields(frame0[row++], ',');
+      ASSERT_GE(fields.size(), 5u) << frame0[row - 1];
+      for (std::size_t k = 0; k < 3; ++k) {
+        EXPECT_EQ(std::strtof(fields[2 + k].c_str(), nullptr), sample_frame["xyz"][p][k].get<float>()) << p;
+      }
     }
     EXPECT_EQ(row, frame0.size());
   }

@@ -1,7 +1,6 @@
 #include "opticap/io/trc_writer.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -11,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io_test_support.h"
 #include "opticap/core/error.h"
 #include "opticap/io/c3d_reader.h"
 
@@ -19,25 +19,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path FreshFolder(const std::string& name) {
-  // The process id keeps concurrent runs (several build folders) apart.
-  const fs::path folder =
-      fs::path(testing::TempDir()) / ("opticap_trc_writer_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(folder);
-  fs::create_directories(folder);
-  return folder;
-}
+fs::path FreshFolder(const std::string& name) { return testing::FreshTestFolder("trc_writer", name); }
 
-C3dPointSample At(float x, float y, float z) {
-  C3dPointSample s;
-  s.x = x;
-  s.y = y;
-  s.z = z;
-  s.valid = true;
-  s.residual = 0.0f;
-  s.word4 = 0.0f;
-  return s;
-}
+C3dPointSample At(float x, float y, float z) { return {x, y, z, 0.0f, true, 0.0f, 0}; }
 
 C3dPointSample Missing() { return C3dPointSample{}; }
 
@@ -47,22 +31,8 @@ C3dFile SmallFile(const std::string& units = "mm") {
   C3dFile file;
   file.header.frame_rate_hz = 50.0f;
   file.header.first_frame = 7;
-  C3dGroup point;
-  point.id = 1;
-  point.name = "POINT";
-  C3dParameter labels;
-  labels.name = "LABELS";
-  labels.type = C3dParameterType::kChar;
-  labels.dimensions = {2, 2};
-  labels.chars = "A B ";
-  point.parameters.push_back(labels);
-  C3dParameter unit;
-  unit.name = "UNITS";
-  unit.type = C3dParameterType::kChar;
-  unit.dimensions = {static_cast<int>(units.size())};
-  unit.chars = units;
-  point.parameters.push_back(unit);
-  file.groups.push_back(point);
+  file.groups.push_back(testing::MakeGroup(
+      1, "POINT", "", {testing::TextColumns("LABELS", {"A", "B"}, 2), C3dParameter::Text("UNITS", units, "")}));
   file.data.frame_count = 3;
   file.data.point_count = 2;
   file.data.points = {At(1, 2, 3),   At(4.5f, 5, 6), Missing(),
@@ -142,7 +112,7 @@ TEST(TrcWriter, WritesAFileNamedInItsFirstLine) {
 }
 
 TEST(TrcWriterRealData, RowsAndSamplesMatchTheReference) {
-  const fs::path data = fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d";
+  const fs::path data = testing::RealC3dFolder();
   if (!fs::is_directory(data)) GTEST_SKIP() << "no real C3D files in " << data << " (OPTICAP_SHARED_DATA_DIR)";
   const fs::path folder = FreshFolder("real");
   for (const std::string name : {"sample01_Eb015pr.c3d", "85_02.c3d"}) {
@@ -153,9 +123,7 @@ TEST(TrcWriterRealData, RowsAndSamplesMatchTheReference) {
     const int markers = reference["points"]["count"].get<int>();
     const fs::path trc = folder / (name + ".trc");
     WriteTrc(ReadC3d(data / name), trc);
-    std::ifstream in(trc);
-    std::vector<std::string> lines;
-    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    const std::vector<std::string> lines = testing::TextLines(testing::FileText(trc));
     ASSERT_GE(lines.size(), 6u);
     const std::vector<std::string> values = OpenSimFields(lines[2]);
     ASSERT_EQ(values.size(), 8u);
