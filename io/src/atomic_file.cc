@@ -84,7 +84,7 @@ void WriteFileAtomically(const std::filesystem::path& path,
     }
     try {
       write(stream);
-    } catch (const core::Error&) {
+    } catch (const core::FileError&) {
       throw;
     } catch (const std::exception& exception) {
       throw core::FileError(path, exception.what());

@@ -927,15 +927,7 @@ void WriteC3d(const C3dFile& file, const std::filesystem::path& path,
   } catch (const core::Error& error) {
     throw core::FileError(path, error.what());
   }
-  WriteFileAtomically(path, [&](std::ostream& stream) {
-    try {
-      WriteC3d(file, stream, options);
-    } catch (const core::FileError&) {
-      throw;
-    } catch (const core::Error& error) {
-      throw core::FileError(path, error.what());
-    }
-  });
+  WriteFileAtomically(path, [&](std::ostream& stream) { WriteC3d(file, stream, options); });
 }
 
 }  // namespace opticap::io

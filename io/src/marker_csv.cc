@@ -67,15 +67,7 @@ void WriteMarkerCsv(const C3dFile& file, std::ostream& stream) {
 }
 
 void WriteMarkerCsv(const C3dFile& file, const std::filesystem::path& path) {
-  WriteFileAtomically(path, [&](std::ostream& stream) {
-    try {
-      WriteMarkerCsv(file, stream);
-    } catch (const core::FileError&) {
-      throw;
-    } catch (const core::Error& error) {
-      throw core::FileError(path, error.what());
-    }
-  });
+  WriteFileAtomically(path, [&](std::ostream& stream) { WriteMarkerCsv(file, stream); });
 }
 
 }  // namespace opticap::io

@@ -101,15 +101,7 @@ void WriteTrc(const C3dFile& file, std::ostream& stream, std::string_view file_n
 
 void WriteTrc(const C3dFile& file, const std::filesystem::path& path) {
   const std::string file_name = path.filename().string();
-  WriteFileAtomically(path, [&](std::ostream& stream) {
-    try {
-      WriteTrc(file, stream, file_name);
-    } catch (const core::FileError&) {
-      throw;
-    } catch (const core::Error& error) {
-      throw core::FileError(path, error.what());
-    }
-  });
+  WriteFileAtomically(path, [&](std::ostream& stream) { WriteTrc(file, stream, file_name); });
 }
 
 }  // namespace opticap::io

@@ -13,8 +13,8 @@ namespace opticap::io {
 // of `path`, flushes it to disk and renames it to `path`, replacing any file
 // of that name. When `write` throws, the stream fails or the rename fails,
 // the temporary file is removed and the old file at `path` (if any) is left
-// as it was. Errors: core::FileError naming `path` (a core::Error thrown by
-// `write` is passed on unchanged).
+// as it was. Errors: core::FileError naming `path`; anything else `write`
+// throws becomes one (a core::FileError it throws is passed on unchanged).
 void WriteFileAtomically(const std::filesystem::path& path,
                          std::function<void(std::ostream&)> write);
 
