@@ -1,8 +1,13 @@
 #include "baseline_ratio.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 
 namespace opticap::bench {
+
+BaselineRatioReporter::BaselineRatioReporter()
+    : ConsoleReporter(::isatty(STDOUT_FILENO) ? OO_Defaults : OO_Tabular) {}
 
 void BaselineRatioReporter::ReportRuns(const std::vector<Run>& runs) {
   for (const Run& run : runs) {

@@ -14,6 +14,9 @@ namespace opticap::bench {
 
 class BaselineRatioReporter : public benchmark::ConsoleReporter {
  public:
+  // Colours only on a terminal.
+  BaselineRatioReporter();
+
   // Both names are benchmark names as reported (e.g. "BM_ReadC3d").
   void AddRatio(std::string subject, std::string baseline, std::string goal = "") {
     ratios_.push_back({std::move(subject), std::move(baseline), std::move(goal)});
