@@ -40,6 +40,9 @@ opticap_add_test(io c3d_reader_test
 opticap_add_test(io c3d_byte_order_test
   SOURCES src/c3d_byte_order_test.cc
   DEPS opticap::io nlohmann_json::nlohmann_json)
+opticap_add_test(io c3d_frame_decoder_test
+  SOURCES src/c3d_frame_decoder_test.cc
+  DEPS opticap::io nlohmann_json::nlohmann_json)
 opticap_add_test(io c3d_stream_test
   SOURCES src/c3d_stream_test.cc src/c3d_test_file_builder.cc src/io_test_support.cc
   DEPS opticap::io nlohmann_json::nlohmann_json)

@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include "opticap/core/error.h"
@@ -49,21 +50,30 @@ std::span<const std::uint8_t> C3dFileSource::Read(std::uint64_t offset, std::siz
                                                   std::vector<std::uint8_t>& scratch) {
   CheckRange(*this, offset, size);
   scratch.resize(size);
+  ReadInto(offset, size, scratch.data());
+  return std::span<const std::uint8_t>(scratch.data(), size);
+}
+
+void C3dFileSource::ReadInto(std::uint64_t offset, std::size_t size, std::uint8_t* destination) {
+  CheckRange(*this, offset, size);
   stream_.clear();
   stream_.seekg(static_cast<std::streamoff>(offset), std::ios::beg);
   errno = 0;
-  stream_.read(reinterpret_cast<char*>(scratch.data()), static_cast<std::streamsize>(size));
+  stream_.read(reinterpret_cast<char*>(destination), static_cast<std::streamsize>(size));
   if (static_cast<std::size_t>(stream_.gcount()) != size) {
     throw core::FileError(path_, "cannot read " + std::to_string(size) + " bytes at byte " +
                                      std::to_string(offset) + ": " + SystemReason());
   }
-  return std::span<const std::uint8_t>(scratch.data(), size);
 }
 
-std::vector<std::uint8_t> ReadWholeFile(const std::filesystem::path& path) {
+C3dFileBytes ReadWholeFile(const std::filesystem::path& path) {
   C3dFileSource source(path);
-  std::vector<std::uint8_t> bytes;
-  if (source.Size() > 0) source.Read(0, static_cast<std::size_t>(source.Size()), bytes);
+  if (source.Size() > std::numeric_limits<std::size_t>::max()) {
+    throw core::FileError(path, "is too large to read into memory");
+  }
+  const auto size = static_cast<std::size_t>(source.Size());
+  C3dFileBytes bytes(size);
+  if (size > 0) source.ReadInto(0, size, bytes.data());
   return bytes;
 }
 

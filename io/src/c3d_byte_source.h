@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -49,6 +50,9 @@ class C3dFileSource : public C3dByteSource {
   std::span<const std::uint8_t> Read(std::uint64_t offset, std::size_t size,
                                      std::vector<std::uint8_t>& scratch) override;
   const std::filesystem::path& Name() const override { return path_; }
+  // Reads bytes [offset, offset + size) into `destination`, which holds at
+  // least `size` bytes.
+  void ReadInto(std::uint64_t offset, std::size_t size, std::uint8_t* destination);
 
  private:
   std::filesystem::path path_;
@@ -56,7 +60,22 @@ class C3dFileSource : public C3dByteSource {
   std::uint64_t size_ = 0;
 };
 
-// The whole of `path` in memory; throws core::FileError when it cannot be read.
-std::vector<std::uint8_t> ReadWholeFile(const std::filesystem::path& path);
+// A whole file in memory, its bytes left uninitialised before the read.
+class C3dFileBytes {
+ public:
+  explicit C3dFileBytes(std::size_t size)
+      : bytes_(std::make_unique_for_overwrite<std::uint8_t[]>(size)), size_(size) {}
+
+  std::uint8_t* data() { return bytes_.get(); }
+  std::span<const std::uint8_t> span() const { return {bytes_.get(), size_}; }
+
+ private:
+  std::unique_ptr<std::uint8_t[]> bytes_;
+  std::size_t size_;
+};
+
+// The whole of `path` in memory, read with one read of the file; throws
+// core::FileError when it cannot be read.
+C3dFileBytes ReadWholeFile(const std::filesystem::path& path);
 
 }  // namespace opticap::io::internal

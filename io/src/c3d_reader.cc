@@ -1,5 +1,6 @@
 #include "opticap/io/c3d_reader.h"
 
+#include <algorithm>
 #include <string>
 
 #include "c3d_byte_source.h"
@@ -8,6 +9,9 @@
 
 namespace opticap::io {
 namespace {
+
+// Frames are decoded in chunks of about this many bytes of the data block.
+constexpr std::size_t kChunkBytes = 8 * 1024;
 
 void WarnAboutWord4(const internal::C3dWord4Tally& tally, const C3dReadOptions& options,
                     std::vector<C3dWarning>& warnings) {
@@ -40,21 +44,36 @@ C3dFile ReadFromSource(internal::C3dByteSource& source, const C3dReadOptions& op
   // sizes are bounded by the file size.
   const std::size_t frames = static_cast<std::size_t>(file.data.frame_count);
   const std::size_t frame_bytes = decoder.FrameBytes();
-  file.data.points.resize(frames * decoder.PointCount());
-  file.data.analog.resize(frames * decoder.AnalogValueCount());
-  if (frames == 0 || frame_bytes == 0) return file;
+  const std::size_t point_count = decoder.PointCount();
+  const std::size_t analog_count = decoder.AnalogValueCount();
+  std::vector<C3dPointSample>& points = file.data.points;
+  std::vector<float>& analog = file.data.analog;
+  if (frames == 0 || frame_bytes == 0) {
+    points.resize(frames * point_count);
+    analog.resize(frames * analog_count);
+    return file;
+  }
+  points.reserve(frames * point_count);
+  analog.reserve(frames * analog_count);
 
   std::vector<std::uint8_t> scratch;
   const std::span<const std::uint8_t> data =
       source.Read(preamble.layout.data_start, frames * frame_bytes, scratch);
+  // A few frames at a time, decoded into buffers that stay in the cache and
+  // then appended: a copy costs less than constructing the samples in place
+  // before decoding over them.
+  const std::size_t chunk_frames = std::max<std::size_t>(1, kChunkBytes / frame_bytes);
+  std::vector<C3dPointSample> chunk_points(chunk_frames * point_count);
+  std::vector<float> chunk_analog(chunk_frames * analog_count);
   internal::C3dWord4Tally tally;
-  const std::span<C3dPointSample> points(file.data.points);
-  const std::span<float> analog(file.data.analog);
-  for (std::size_t i = 0; i < frames; ++i) {
-    decoder.Decode(data.subspan(i * frame_bytes, frame_bytes),
-                   points.subspan(i * decoder.PointCount(), decoder.PointCount()),
-                   analog.subspan(i * decoder.AnalogValueCount(), decoder.AnalogValueCount()),
-                   &tally);
+  for (std::size_t first = 0; first < frames; first += chunk_frames) {
+    const std::size_t count = std::min(chunk_frames, frames - first);
+    const std::span<C3dPointSample> decoded_points(chunk_points.data(), count * point_count);
+    const std::span<float> decoded_analog(chunk_analog.data(), count * analog_count);
+    decoder.Decode(data.subspan(first * frame_bytes, count * frame_bytes), decoded_points,
+                   decoded_analog, &tally);
+    points.insert(points.end(), decoded_points.begin(), decoded_points.end());
+    analog.insert(analog.end(), decoded_analog.begin(), decoded_analog.end());
   }
   WarnAboutWord4(tally, options, file.warnings);
   return file;
@@ -63,8 +82,10 @@ C3dFile ReadFromSource(internal::C3dByteSource& source, const C3dReadOptions& op
 }  // namespace
 
 C3dFile ReadC3d(const std::filesystem::path& path, const C3dReadOptions& options) {
-  const std::vector<std::uint8_t> bytes = internal::ReadWholeFile(path);
-  internal::C3dMemorySource source(bytes, path);
+  // One read of the whole file (fewer, larger reads cost less than a
+  // bounded buffer refilled chunk by chunk), decoded from memory.
+  const internal::C3dFileBytes bytes = internal::ReadWholeFile(path);
+  internal::C3dMemorySource source(bytes.span(), path);
   return ReadFromSource(source, options);
 }
 
