@@ -30,25 +30,6 @@ std::string TrimTrailingPadding(std::string_view text) {
 
 bool IsFinitePositive(double value) { return std::isfinite(value) && value > 0.0; }
 
-// The strings of NAME, NAME2, NAME3, ... of one group, concatenated, then cut
-// or padded with "" to `count`.
-std::vector<std::string> ConcatenatedStrings(const C3dFile& file, std::string_view group,
-                                             std::string_view name, int count) {
-  std::vector<std::string> result;
-  if (count <= 0) return result;
-  const std::size_t wanted = static_cast<std::size_t>(count);
-  if (const C3dParameter* first = file.Find(group, name)) {
-    result = first->Strings();
-    for (int suffix = 2; result.size() < wanted; ++suffix) {
-      const C3dParameter* more = file.Find(group, std::string(name) + std::to_string(suffix));
-      if (more == nullptr) break;
-      std::vector<std::string> strings = more->Strings();
-      result.insert(result.end(), strings.begin(), strings.end());
-    }
-  }
-  result.resize(wanted);
-  return result;
-}
 
 }  // namespace
 
@@ -207,16 +188,34 @@ std::string C3dFile::PointUnits() const {
   return "mm";
 }
 
+std::vector<std::string> C3dFile::ParameterFamilyStrings(std::string_view group, std::string_view name,
+                                                         int count) const {
+  std::vector<std::string> result;
+  if (count <= 0) return result;
+  const std::size_t wanted = static_cast<std::size_t>(count);
+  if (const C3dParameter* first = Find(group, name)) {
+    result = first->Strings();
+    for (int suffix = 2; result.size() < wanted; ++suffix) {
+      const C3dParameter* more = Find(group, std::string(name) + std::to_string(suffix));
+      if (more == nullptr) break;
+      std::vector<std::string> strings = more->Strings();
+      result.insert(result.end(), strings.begin(), strings.end());
+    }
+  }
+  result.resize(wanted);
+  return result;
+}
+
 std::vector<std::string> C3dFile::PointLabels() const {
-  return ConcatenatedStrings(*this, "POINT", "LABELS", data.point_count);
+  return ParameterFamilyStrings("POINT", "LABELS", data.point_count);
 }
 
 std::vector<std::string> C3dFile::PointDescriptions() const {
-  return ConcatenatedStrings(*this, "POINT", "DESCRIPTIONS", data.point_count);
+  return ParameterFamilyStrings("POINT", "DESCRIPTIONS", data.point_count);
 }
 
 std::vector<std::string> C3dFile::AnalogLabels() const {
-  return ConcatenatedStrings(*this, "ANALOG", "LABELS", data.analog_channel_count);
+  return ParameterFamilyStrings("ANALOG", "LABELS", data.analog_channel_count);
 }
 
 }  // namespace opticap::io

@@ -206,25 +206,6 @@ bool IsFamilyMember(std::string_view name, std::string_view base) {
   return suffix.size() > 1 || suffix[0] >= '2';
 }
 
-// NAME, NAME2, ... concatenated, cut or padded with "" to `count` (the rule
-// the C3dFile accessors use).
-std::vector<std::string> FamilyStrings(const C3dFile& file, std::string_view group,
-                                       std::string_view base, int count) {
-  std::vector<std::string> result;
-  const std::size_t wanted = static_cast<std::size_t>(std::max(count, 0));
-  if (const C3dParameter* first = file.Find(group, base)) {
-    result = first->Strings();
-    for (int suffix = 2; result.size() < wanted; ++suffix) {
-      const C3dParameter* more = file.Find(group, std::string(base) + std::to_string(suffix));
-      if (more == nullptr) break;
-      std::vector<std::string> strings = more->Strings();
-      result.insert(result.end(), strings.begin(), strings.end());
-    }
-  }
-  result.resize(wanted);
-  return result;
-}
-
 enum class WhenAbsent { kCreate, kLeaveAbsent };
 
 // Rebuilds the string family group:base unless the present one already
@@ -260,7 +241,7 @@ void MakeFamilyConsistent(const C3dFile& file, std::vector<C3dGroup>& groups,
   }
   if (consistent) return;
 
-  const std::vector<std::string> strings = FamilyStrings(file, group_name, base, count);
+  const std::vector<std::string> strings = file.ParameterFamilyStrings(group_name, base, count);
   std::string kept_description(description);
   if (first != nullptr && !first->description.empty()) kept_description = first->description;
   std::vector<C3dParameter> family = MakeC3dStringParameters(base, strings, kept_description);

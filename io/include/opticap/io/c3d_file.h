@@ -156,7 +156,11 @@ struct C3dFile {
   // POINT:LABELS, LABELS2, ... concatenated and cut to the point count; a
   // missing or blank label becomes "" (callers decide what to call it).
   std::vector<std::string> PointLabels() const;
-  std::vector<std::string> PointDescriptions() const;  // DESCRIPTIONS, DESCRIPTIONS2, ... likewise
+  std::vector<std::string> PointDescriptions() const;
+  // The strings of NAME, NAME2, NAME3, ... of one group, concatenated, then
+  // cut or padded with "" to `count` (how LABELS beyond 255 entries are kept).
+  std::vector<std::string> ParameterFamilyStrings(std::string_view group_name, std::string_view name,
+                                                  int count) const;  // DESCRIPTIONS, DESCRIPTIONS2, ... likewise
   std::vector<std::string> AnalogLabels() const;       // ANALOG:LABELS, LABELS2, ... cut to the channel count
 };
 
