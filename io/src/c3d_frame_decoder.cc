@@ -20,12 +20,13 @@
 namespace opticap::io::internal {
 namespace {
 
-// The AVX2 path stores x, y, z, word4 as one 16-byte block, and valid,
-// residual and camera mask as 32-bit lanes (padding bytes included).
+// The AVX2 path stores x, y, z, word4 as one 16-byte block, then the
+// residual as a 32-bit lane and valid, camera mask (and the padding) as
+// another.
 static_assert(offsetof(C3dPointSample, y) == 4 && offsetof(C3dPointSample, z) == 8 &&
-              offsetof(C3dPointSample, word4) == 12 && offsetof(C3dPointSample, valid) == 16 &&
-              offsetof(C3dPointSample, residual) == 20 &&
-              offsetof(C3dPointSample, camera_mask) == 24 && sizeof(C3dPointSample) == 28);
+              offsetof(C3dPointSample, word4) == 12 &&
+              offsetof(C3dPointSample, residual) == 16 && offsetof(C3dPointSample, valid) == 20 &&
+              offsetof(C3dPointSample, camera_mask) == 21 && sizeof(C3dPointSample) == 24);
 
 // A double as the nearest float; values beyond float's range become
 // infinities (a plain conversion would be undefined for them).
@@ -206,29 +207,30 @@ OPTICAP_AVX2_INLINE int UsualSamples(const EightFloatSamples& eight) {
       _mm256_castsi256_ps(_mm256_permutevar8x32_epi32(usual, sample_order)));
 }
 
-// The 32 bytes from each usual sample's start: x y z word4, then valid,
-// residual, camera mask as 32-bit lanes (padding included) and 4 bytes
-// that the next sample's own bytes overwrite. The residual is computed as
+// The 32 bytes from each usual sample's start: x y z word4, the residual,
+// valid and camera mask bytes (and zero padding) as one 32-bit lane, and 8
+// bytes that the next sample's own bytes overwrite. The residual is computed as
 // (word4 & 0xFF) * residual_scale in float: the exact product (8 by 24
 // bits) rounded once, as the table holds it when no product exceeds
 // float's range.
 OPTICAP_AVX2_INLINE void UsualSampleBytes(const EightFloatSamples& eight, __m256 residual_scale,
                                           __m256i (&bytes)[8]) {
-  const __m256i valid = _mm256_set1_epi32(1);
   const __m256i residual = _mm256_castps_si256(_mm256_mul_ps(
       _mm256_cvtepi32_ps(_mm256_and_si256(eight.word4_bits, _mm256_set1_epi32(0xFF))),
       residual_scale));
-  const __m256i mask = _mm256_srli_epi32(eight.word4_bits, 8);  // word4_bits <= 0x7FFF
+  // valid = 1 in the low byte, the camera mask in the next (word4_bits <=
+  // 0x7FFF, so mask < 0x80 and the padding bytes stay 0).
+  const __m256i valid_mask = _mm256_or_si256(
+      _mm256_set1_epi32(1),
+      _mm256_and_si256(eight.word4_bits, _mm256_set1_epi32(0x7F00)));
   // Per 128-bit half, as lanes 0..3 hold samples 0, 2, 4, 6 (low half)
   // and 1, 3, 5, 7 (high half).
-  const __m256i valid_residual_0 = _mm256_unpacklo_epi32(valid, residual);  // samples 0 2 | 1 3
-  const __m256i valid_residual_1 = _mm256_unpackhi_epi32(valid, residual);  // samples 4 6 | 5 7
-  const __m256i mask_0 = _mm256_unpacklo_epi32(mask, mask);
-  const __m256i mask_1 = _mm256_unpackhi_epi32(mask, mask);
-  const __m256i tails[4] = {_mm256_unpacklo_epi64(valid_residual_0, mask_0),   // 0 | 1
-                            _mm256_unpackhi_epi64(valid_residual_0, mask_0),   // 2 | 3
-                            _mm256_unpacklo_epi64(valid_residual_1, mask_1),   // 4 | 5
-                            _mm256_unpackhi_epi64(valid_residual_1, mask_1)};  // 6 | 7
+  const __m256i tail_0 = _mm256_unpacklo_epi32(residual, valid_mask);  // samples 0 2 | 1 3
+  const __m256i tail_1 = _mm256_unpackhi_epi32(residual, valid_mask);  // samples 4 6 | 5 7
+  const __m256i tails[4] = {tail_0,                                     // 0 | 1
+                            _mm256_unpackhi_epi64(tail_0, tail_0),      // 2 | 3
+                            tail_1,                                     // 4 | 5
+                            _mm256_unpackhi_epi64(tail_1, tail_1)};     // 6 | 7
   for (int k = 0; k < 4; ++k) {
     bytes[2 * k] = _mm256_permute2x128_si256(eight.words[k], tails[k], 0x20);
     bytes[2 * k + 1] = _mm256_permute2x128_si256(eight.words[k], tails[k], 0x31);
@@ -237,16 +239,14 @@ OPTICAP_AVX2_INLINE void UsualSampleBytes(const EightFloatSamples& eight, __m256
 
 // Stores a usual sample's 32 bytes (UsualSampleBytes) at `sample`; with
 // `next_written` false (the sample after it is not decoded later) only its
-// own 28.
+// own 24.
 OPTICAP_AVX2_INLINE void StoreUsualSample(__m256i bytes, bool next_written, C3dPointSample& sample) {
   auto* to = reinterpret_cast<std::uint8_t*>(&sample);
   if (next_written) {
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(to), bytes);
   } else {
     _mm_storeu_si128(reinterpret_cast<__m128i*>(to), _mm256_castsi256_si128(bytes));
-    const __m128i tail = _mm256_extracti128_si256(bytes, 1);
-    _mm_storel_epi64(reinterpret_cast<__m128i*>(to + 16), tail);
-    sample.camera_mask = static_cast<std::uint8_t>(_mm_extract_epi32(tail, 2));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(to + 16), _mm256_extracti128_si256(bytes, 1));
   }
 }
 

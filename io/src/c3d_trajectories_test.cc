@@ -46,10 +46,10 @@ C3dFile FileWithLabels(const std::vector<std::string>& labels, const std::string
 
 C3dPointSample Valid(float x, float y, float z, float residual, std::uint8_t mask) {
   const float word4 = residual >= 0 ? static_cast<float>((mask << 8) | static_cast<int>(residual / 0.5f)) : 7.5f;
-  return {x, y, z, word4, true, residual, mask};
+  return {.x = x, .y = y, .z = z, .word4 = word4, .residual = residual, .valid = true, .camera_mask = mask};
 }
 
-C3dPointSample Invalid() { return {0.0f, 0.0f, 0.0f, -1.0f, false, -1.0f, 0}; }
+C3dPointSample Invalid() { return C3dPointSample{}; }
 
 TEST(C3dUnits, KnownSpellings) {
   EXPECT_EQ(MetresPerC3dUnit("mm"), 1e-3);

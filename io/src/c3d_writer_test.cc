@@ -703,13 +703,13 @@ TEST(C3dWriter, OddFourthWordsOfFloatFilesSurvive) {
   C3dFile original = MakeSyntheticFile(1, 4, 0, 0);
   C3dPointSample* s = original.data.points.data();
   // -1 stored as 65535.0: valid by the C3D rule, residual byte 255, mask 127.
-  s[0] = {1, 2, 3, 65535.0f, true, ResidualOf(255), 127};
+  s[0] = {.x = 1, .y = 2, .z = 3, .word4 = 65535.0f, .residual = ResidualOf(255), .valid = true, .camera_mask = 127};
   // A fourth word that is no integer: valid, residual unknown.
-  s[1] = {4, 5, 6, 12.5f, true, -1.0f, 0};
+  s[1] = {.x = 4, .y = 5, .z = 6, .word4 = 12.5f, .residual = -1.0f, .valid = true, .camera_mask = 0};
   // An invalid sample with its own negative word.
-  s[2] = {7, 8, 9, -32768.0f, false, -1.0f, 0};
+  s[2] = {.x = 7, .y = 8, .z = 9, .word4 = -32768.0f, .residual = -1.0f, .valid = false, .camera_mask = 0};
   // Invalid because x is not finite.
-  s[3] = {std::nanf(""), 8, 9, 3.0f, false, -1.0f, 0};
+  s[3] = {.x = std::nanf(""), .y = 8, .z = 9, .word4 = 3.0f, .residual = -1.0f, .valid = false, .camera_mask = 0};
   const fs::path path = folder / "take.c3d";
   WriteC3d(original, path);
   const C3dFile reread = ReadC3d(path);
@@ -732,7 +732,7 @@ TEST(C3dWriter, FileMadeByHandWithoutParametersIsCompleted) {
   bare.header.frame_rate_hz = 50.0f;
   bare.data.frame_count = 2;
   bare.data.point_count = 1;
-  bare.data.points = {{1, 2, 3, 0, true, 0.0f, 0}, {4, 5, 6, -1, false, -1, 0}};
+  bare.data.points = {{.x = 1, .y = 2, .z = 3, .word4 = 0, .residual = 0.0f, .valid = true, .camera_mask = 0}, {.x = 4, .y = 5, .z = 6, .word4 = -1, .residual = -1, .valid = false, .camera_mask = 0}};
   const fs::path path = folder / "bare.c3d";
   WriteC3d(bare, path);
   const C3dFile reread = ReadC3d(path);

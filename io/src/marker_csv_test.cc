@@ -24,7 +24,7 @@ using testing::FileText;
 fs::path FreshFolder(const std::string& name) { return testing::FreshTestFolder("marker_csv", name); }
 
 C3dPointSample Sample(float x, float y, float z, bool valid, float residual) {
-  return {x, y, z, valid ? 0.0f : -1.0f, valid, residual, 0};
+  return {.x = x, .y = y, .z = z, .word4 = valid ? 0.0f : -1.0f, .residual = residual, .valid = valid};
 }
 
 // Labels "A", "B,1" (needs quoting), "" (gets a name), 2 frames.

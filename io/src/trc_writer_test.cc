@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 
 fs::path FreshFolder(const std::string& name) { return testing::FreshTestFolder("trc_writer", name); }
 
-C3dPointSample At(float x, float y, float z) { return {x, y, z, 0.0f, true, 0.0f, 0}; }
+C3dPointSample At(float x, float y, float z) { return {.x = x, .y = y, .z = z, .word4 = 0.0f, .residual = 0.0f, .valid = true}; }
 
 C3dPointSample Missing() { return C3dPointSample{}; }
 

@@ -106,12 +106,15 @@ struct C3dHeader {
 struct C3dPointSample {
   float x = 0.0f, y = 0.0f, z = 0.0f;  // POINT:UNITS, already multiplied by POINT:SCALE for int16 files
   float word4 = -1.0f;
-  bool valid = false;        // word4 >= 0 and x, y, z finite (C3dReadOptions::lenient_missing adds more)
   // POINT:UNITS; -1 when invalid, and also for a valid sample of a float
   // file whose word4 is not an integer in -32768..65535 (residual unknown).
   float residual = -1.0f;
+  bool valid = false;        // word4 >= 0 and x, y, z finite (C3dReadOptions::lenient_missing adds more)
   std::uint8_t camera_mask = 0;  // 0 when invalid or unknown
+  // Members ordered so that a sample packs into 24 bytes: the reader writes
+  // one per point per frame, and their memory traffic bounds its speed.
 };
+static_assert(sizeof(C3dPointSample) == 24);
 
 // Frames × points, frames outer. Analog: frames × samples_per_frame × channels,
 // already converted to physical values with ANALOG:OFFSET, SCALE, GEN_SCALE.
