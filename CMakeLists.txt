@@ -25,6 +25,10 @@ include(OpticapHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(tomlplusplus 3 REQUIRED)
+find_package(glm REQUIRED)
+find_package(apriltag REQUIRED)
 
 if(OPTICAP_BUILD_TESTS)
   enable_testing()
@@ -38,6 +42,7 @@ set(OPTICAP_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
 
 add_subdirectory(core)
 add_subdirectory(io)
+add_subdirectory(synthetic)
 add_subdirectory(cli)
 if(OPTICAP_BUILD_TESTS)
   add_subdirectory(tests)

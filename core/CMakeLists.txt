@@ -4,6 +4,7 @@ opticap_add_library(core
     src/error.cc
     src/euler.cc
     src/forward_kinematics.cc
+    src/image.cc
     src/marker_set.cc
     src/motion.cc
     src/rig.cc
@@ -15,4 +16,5 @@ opticap_add_library(core
 opticap_add_test(core camera_test SOURCES src/camera_test.cc DEPS opticap::core)
 opticap_add_test(core euler_test SOURCES src/euler_test.cc DEPS opticap::core)
 opticap_add_test(core forward_kinematics_test SOURCES src/forward_kinematics_test.cc DEPS opticap::core)
+opticap_add_test(core image_test SOURCES src/image_test.cc DEPS opticap::core)
 opticap_add_test(core skeleton_test SOURCES src/skeleton_test.cc DEPS opticap::core)

@@ -31,6 +31,7 @@ void Rig::Check() const {
       throw Error(label + ": rotation is not a unit quaternion");
     }
     if (!camera.cam_from_world.translation.allFinite()) throw Error(label + ": translation is not finite");
+    if (!std::isfinite(camera.time_offset_s)) throw Error(label + ": time offset is not finite");
   }
   if (!(frame_rate_hz >= 0.0) || !std::isfinite(frame_rate_hz)) throw Error("rig frame rate must be finite and >= 0");
 }

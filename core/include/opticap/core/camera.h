@@ -60,6 +60,10 @@ struct Camera {
   Intrinsics intrinsics;
   Distortion distortion;
   Rigid3 cam_from_world;
+  // When this camera exposes frame f: at f / frame rate + time_offset_s on
+  // the rig's clock. 0 for a synchronised rig; a few hundred microseconds
+  // for cameras that are not hardware-triggered together.
+  double time_offset_s = 0.0;
 
   Eigen::Vector3d CentreInWorld() const;
 
