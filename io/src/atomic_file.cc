@@ -40,65 +40,59 @@ void SyncToDisk(const std::filesystem::path& path) {
 #endif
 }
 
-class TemporaryFile {
- public:
-  explicit TemporaryFile(std::filesystem::path path) : path_(std::move(path)) {}
-  TemporaryFile(const TemporaryFile&) = delete;
-  TemporaryFile& operator=(const TemporaryFile&) = delete;
-  ~TemporaryFile() {
-    if (!path_.empty()) {
-      std::error_code ignored;
-      std::filesystem::remove(path_, ignored);
-    }
-  }
-  const std::filesystem::path& path() const { return path_; }
-  void Release() { path_.clear(); }
-
- private:
-  std::filesystem::path path_;
-};
-
 }  // namespace
+
+AtomicFileStream::AtomicFileStream(std::filesystem::path path) : path_(std::move(path)) {
+  if (path_.empty()) throw core::FileError(path_, "no file name given");
+  const std::filesystem::path folder = path_.parent_path().empty()
+                                           ? std::filesystem::path(".")
+                                           : path_.parent_path();
+  std::error_code status;
+  if (!std::filesystem::is_directory(folder, status)) {
+    throw core::FileError(path_, "folder " + folder.string() + " does not exist");
+  }
+  if (std::filesystem::is_directory(path_, status)) {
+    throw core::FileError(path_, "is a folder, not a file");
+  }
+  temporary_path_ = path_.string() + ".tmp-" + RandomSuffix();
+  stream_.open(temporary_path_, std::ios::binary | std::ios::trunc);
+  if (!stream_) {
+    const int error = errno;
+    throw core::FileError(path_, "cannot create a temporary file in " + folder.string() + ": " +
+                                     std::strerror(error));
+  }
+}
+
+AtomicFileStream::~AtomicFileStream() {
+  if (committed_) return;
+  stream_.close();
+  std::error_code ignored;
+  std::filesystem::remove(temporary_path_, ignored);
+}
+
+void AtomicFileStream::Commit() {
+  stream_.flush();
+  if (!stream_) throw core::FileError(path_, "writing failed (disk full?)");
+  stream_.close();
+  if (stream_.fail()) throw core::FileError(path_, "writing failed (disk full?)");
+  SyncToDisk(temporary_path_);
+  std::error_code status;
+  std::filesystem::rename(temporary_path_, path_, status);
+  if (status) throw core::FileError(path_, "cannot replace the file: " + status.message());
+  committed_ = true;
+}
 
 void WriteFileAtomically(const std::filesystem::path& path,
                          std::function<void(std::ostream&)> write) {
-  if (path.empty()) throw core::FileError(path, "no file name given");
-  const std::filesystem::path folder = path.parent_path().empty()
-                                           ? std::filesystem::path(".")
-                                           : path.parent_path();
-  std::error_code status;
-  if (!std::filesystem::is_directory(folder, status)) {
-    throw core::FileError(path, "folder " + folder.string() + " does not exist");
+  AtomicFileStream file(path);
+  try {
+    write(file.Stream());
+  } catch (const core::FileError&) {
+    throw;
+  } catch (const std::exception& exception) {
+    throw core::FileError(path, exception.what());
   }
-  if (std::filesystem::is_directory(path, status)) {
-    throw core::FileError(path, "is a folder, not a file");
-  }
-
-  TemporaryFile temporary(path.string() + ".tmp-" + RandomSuffix());
-  {
-    std::ofstream stream(temporary.path(), std::ios::binary | std::ios::trunc);
-    if (!stream) {
-      const int error = errno;
-      throw core::FileError(path, "cannot create a temporary file in " + folder.string() + ": " +
-                                      std::strerror(error));
-    }
-    try {
-      write(stream);
-    } catch (const core::FileError&) {
-      throw;
-    } catch (const std::exception& exception) {
-      throw core::FileError(path, exception.what());
-    }
-    stream.flush();
-    if (!stream) throw core::FileError(path, "writing failed (disk full?)");
-    stream.close();
-    if (stream.fail()) throw core::FileError(path, "writing failed (disk full?)");
-  }
-  SyncToDisk(temporary.path());
-
-  std::filesystem::rename(temporary.path(), path, status);
-  if (status) throw core::FileError(path, "cannot replace the file: " + status.message());
-  temporary.Release();
+  file.Commit();
 }
 
 }  // namespace opticap::io

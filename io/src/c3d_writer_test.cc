@@ -809,6 +809,28 @@ TEST(AtomicFile, ExceptionInTheWriterKeepsTheOldContent) {
   for (int b = 0; b < 256; ++b) EXPECT_EQ(bytes[static_cast<std::size_t>(b)], b);
 }
 
+TEST(AtomicFile, StreamIsOnlyVisibleAfterCommit) {
+  const fs::path folder = FreshFolder("atomic_stream");
+  const fs::path path = folder / "rows.csv";
+  WriteFileAtomically(path, [](std::ostream& out) { out << "old"; });
+  {
+    AtomicFileStream file(path);
+    file.Stream() << "new,rows\n";
+    EXPECT_EQ(FileBytes(path), (std::vector<std::uint8_t>{'o', 'l', 'd'}));
+    // Abandoned without Commit: the old file stays, the temporary goes.
+  }
+  EXPECT_EQ(FileBytes(path), (std::vector<std::uint8_t>{'o', 'l', 'd'}));
+  EXPECT_EQ(FolderEntries(folder), std::vector<fs::path>{path});
+  {
+    AtomicFileStream file(path);
+    file.Stream() << "ab";
+    file.Commit();
+  }
+  EXPECT_EQ(FileBytes(path), (std::vector<std::uint8_t>{'a', 'b'}));
+  EXPECT_EQ(FolderEntries(folder), std::vector<fs::path>{path});
+  EXPECT_THROW(AtomicFileStream(folder / "no" / "file.csv"), core::FileError);
+}
+
 TEST(C3dWriter, MissingFolderIsAFileError) {
   const fs::path folder = FreshFolder("missing");
   const fs::path path = folder / "no" / "such" / "take.c3d";

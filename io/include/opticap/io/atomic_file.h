@@ -4,6 +4,7 @@
 // (or a crash) sees either the old file or the complete new one.
 
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <ostream>
 
@@ -17,5 +18,30 @@ namespace opticap::io {
 // throws becomes one (a core::FileError it throws is passed on unchanged).
 void WriteFileAtomically(const std::filesystem::path& path,
                          std::function<void(std::ostream&)> write);
+
+// The same for a file written bit by bit over a longer run (a CSV filled
+// frame after frame): Stream() writes to the temporary file, Commit() flushes
+// it and renames it to `path`. Destroyed without Commit (an exception on the
+// way), it removes the temporary file and leaves `path` as it was.
+class AtomicFileStream {
+ public:
+  // Throws core::FileError naming `path` when the folder is missing, `path`
+  // is a folder, or the temporary file cannot be created.
+  explicit AtomicFileStream(std::filesystem::path path);
+  ~AtomicFileStream();
+  AtomicFileStream(const AtomicFileStream&) = delete;
+  AtomicFileStream& operator=(const AtomicFileStream&) = delete;
+
+  std::ostream& Stream() { return stream_; }
+  const std::filesystem::path& Path() const { return path_; }
+  // Throws core::FileError when writing failed (disk full) or the rename fails.
+  void Commit();
+
+ private:
+  std::filesystem::path path_;
+  std::filesystem::path temporary_path_;
+  std::ofstream stream_;
+  bool committed_ = false;
+};
 
 }  // namespace opticap::io
