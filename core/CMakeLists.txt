@@ -1,5 +1,6 @@
 opticap_add_library(core
   SOURCES
+    src/calibration_board.cc
     src/camera.cc
     src/error.cc
     src/euler.cc
@@ -13,6 +14,7 @@ opticap_add_library(core
   PUBLIC_DEPS Eigen3::Eigen
 )
 
+opticap_add_test(core calibration_board_test SOURCES src/calibration_board_test.cc DEPS opticap::core)
 opticap_add_test(core camera_test SOURCES src/camera_test.cc DEPS opticap::core)
 opticap_add_test(core euler_test SOURCES src/euler_test.cc DEPS opticap::core)
 opticap_add_test(core forward_kinematics_test SOURCES src/forward_kinematics_test.cc DEPS opticap::core)

@@ -26,7 +26,15 @@ opticap_add_library(io
     src/bvh_units.cc
     src/bvh_up_axis.cc
     src/bvh_writer.cc
+    src/board_file.cc
+    src/rig_file.cc
+    src/rodrigues.cc
+    src/image_file.cc
+    src/crc32.cc
+    src/frame_payload_codec.cc
+    src/frame_recording.cc
   PUBLIC_DEPS opticap::core
+  PRIVATE_DEPS tomlplusplus::tomlplusplus opencv_core opencv_imgcodecs
 )
 
 # The tests share io_test_support (fresh folders, file text, C3D parameter
@@ -72,3 +80,17 @@ opticap_add_test(io bvh_joint_csv_test SOURCES src/bvh_joint_csv_test.cc src/io_
 opticap_add_test(io bvh_summary_test SOURCES src/bvh_summary_test.cc DEPS opticap::io)
 opticap_add_test(io bvh_reference_test SOURCES src/bvh_reference_test.cc src/io_test_support.cc
   DEPS opticap::io LABELS real_data)
+
+# Calibration board file (board.toml): round trips and bad input.
+opticap_add_test(io board_file_test SOURCES src/board_file_test.cc src/io_test_support.cc DEPS opticap::io)
+
+# Rig file (TOML, anipose/Pose2Sim layout; OpenCV YAML export), Rodrigues
+# vectors against cv::Rodrigues, image files, frame recordings.
+opticap_add_test(io rig_file_test SOURCES src/rig_file_test.cc src/io_test_support.cc
+  DEPS opticap::io opencv_core)
+opticap_add_test(io rodrigues_test SOURCES src/rodrigues_test.cc DEPS opticap::io opencv_core opencv_calib3d)
+opticap_add_test(io image_file_test SOURCES src/image_file_test.cc src/io_test_support.cc
+  DEPS opticap::io opencv_core opencv_imgcodecs)
+opticap_add_test(io frame_payload_codec_test SOURCES src/frame_payload_codec_test.cc DEPS opticap::io)
+opticap_add_test(io frame_recording_test SOURCES src/frame_recording_test.cc src/io_test_support.cc
+  DEPS opticap::io)

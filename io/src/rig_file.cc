@@ -1,0 +1,504 @@
+#include "opticap/io/rig_file.h"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cstdio>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <sstream>
+#include <system_error>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <toml++/toml.h>
+
+#include "opticap/core/error.h"
+#include "opticap/io/atomic_file.h"
+#include "rodrigues.h"
+
+namespace opticap::io {
+namespace {
+
+constexpr std::uintmax_t kMaxRigFileBytes = 16u << 20;  // a rig of 1000 cameras is ~1 MB
+constexpr std::int64_t kMaxImageSide = 1 << 20;
+constexpr int kFormatVersion = 1;
+constexpr std::string_view kFormatName = "opticap-rig";
+// How far quaternion_wxyz may be from the rotation the Rodrigues vector
+// gives (largest difference of rotation-matrix entries): far above the
+// rounding of a file opticap wrote, far below any real edit.
+constexpr double kQuaternionAgreement = 1e-9;
+
+// `text` with control and non-ASCII bytes shown as '?', for one-line messages.
+std::string Printable(std::string_view text) {
+  std::string printable(text.substr(0, 80));
+  for (char& c : printable) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte >= 0x7F) c = '?';
+  }
+  if (text.size() > 80) printable += "...";
+  return printable;
+}
+
+std::string TypeName(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a float";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::date: return "a date";
+    case toml::node_type::time: return "a time";
+    case toml::node_type::date_time: return "a date-time";
+    default: return "nothing";
+  }
+}
+
+// The values of one table, each error naming the file, the table and the key.
+class TableReader {
+ public:
+  TableReader(const std::filesystem::path& path, std::string table_name, const toml::table& table)
+      : path_(path), table_name_(std::move(table_name)), table_(table) {}
+
+  [[noreturn]] void Fail(std::string_view key, const std::string& problem) const {
+    throw core::FileError(path_, "[" + Printable(table_name_) + "] " + std::string(key) + ": " + problem);
+  }
+
+  const toml::node* Find(std::string_view key) const { return table_.get(key); }
+
+  const toml::node& Require(std::string_view key) const {
+    const toml::node* node = table_.get(key);
+    if (node == nullptr) Fail(key, "missing");
+    return *node;
+  }
+
+  std::string String(std::string_view key, const toml::node& node) const {
+    if (!node.is_string()) Fail(key, "expected a string, found " + TypeName(node));
+    return node.as_string()->get();
+  }
+
+  bool Boolean(std::string_view key, const toml::node& node) const {
+    if (!node.is_boolean()) Fail(key, "expected true or false, found " + TypeName(node));
+    return node.as_boolean()->get();
+  }
+
+  // An integer or a float, finite.
+  double Number(std::string_view key, const toml::node& node) const {
+    double value = 0.0;
+    if (node.is_integer()) {
+      value = static_cast<double>(node.as_integer()->get());
+    } else if (node.is_floating_point()) {
+      value = node.as_floating_point()->get();
+    } else {
+      Fail(key, "expected a number, found " + TypeName(node));
+    }
+    if (!std::isfinite(value)) Fail(key, "is not finite");
+    return value;
+  }
+
+  // A whole number, written as an integer or as a float with no fraction
+  // (Pose2Sim writes image sizes as floats).
+  std::int64_t WholeNumber(std::string_view key, const toml::node& node) const {
+    if (node.is_integer()) return node.as_integer()->get();
+    const double value = Number(key, node);
+    if (value != std::floor(value) || std::abs(value) > 9.0e15) Fail(key, "expected a whole number");
+    return static_cast<std::int64_t>(value);
+  }
+
+  // An array whose length is one of `lengths`.
+  const toml::array& Array(std::string_view key, const toml::node& node,
+                           std::initializer_list<std::size_t> lengths) const {
+    if (!node.is_array()) Fail(key, "expected an array, found " + TypeName(node));
+    const toml::array& array = *node.as_array();
+    if (std::find(lengths.begin(), lengths.end(), array.size()) == lengths.end()) {
+      std::string expected;
+      for (const std::size_t length : lengths) {
+        if (!expected.empty()) expected += length == *(lengths.end() - 1) ? " or " : ", ";
+        expected += std::to_string(length);
+      }
+      Fail(key, "expected " + expected + " values, found " + std::to_string(array.size()));
+    }
+    return array;
+  }
+
+  std::vector<double> Numbers(std::string_view key, const toml::node& node,
+                              std::initializer_list<std::size_t> lengths) const {
+    const toml::array& array = Array(key, node, lengths);
+    std::vector<double> values;
+    for (std::size_t i = 0; i < array.size(); ++i) {
+      values.push_back(Number(std::string(key) + "[" + std::to_string(i) + "]", array[i]));
+    }
+    return values;
+  }
+
+ private:
+  const std::filesystem::path& path_;
+  std::string table_name_;
+  const toml::table& table_;
+};
+
+core::Camera ReadCamera(const std::filesystem::path& path, const std::string& table_name, const toml::table& table) {
+  const TableReader reader(path, table_name, table);
+  core::Camera camera;
+
+  camera.name = reader.String("name", reader.Require("name"));
+  if (camera.name.empty()) reader.Fail("name", "is empty");
+
+  const toml::array& size = reader.Array("size", reader.Require("size"), {2});
+  const std::int64_t width = reader.WholeNumber("size[0]", size[0]);
+  const std::int64_t height = reader.WholeNumber("size[1]", size[1]);
+  if (width <= 0 || height <= 0 || width > kMaxImageSide || height > kMaxImageSide) {
+    reader.Fail("size", "width and height must be in [1, " + std::to_string(kMaxImageSide) + "], found " +
+                            std::to_string(width) + " x " + std::to_string(height));
+  }
+  camera.image_size = {static_cast<int>(width), static_cast<int>(height)};
+
+  const toml::array& rows = reader.Array("matrix", reader.Require("matrix"), {3});
+  std::array<std::array<double, 3>, 3> k{};
+  for (std::size_t r = 0; r < 3; ++r) {
+    const std::vector<double> row = reader.Numbers("matrix[" + std::to_string(r) + "]", rows[r], {3});
+    std::copy(row.begin(), row.end(), k[r].begin());
+  }
+  if (k[1][0] != 0.0 || k[2][0] != 0.0 || k[2][1] != 0.0 || k[2][2] != 1.0) {
+    reader.Fail("matrix", "expected [[fx, skew, cx], [0, fy, cy], [0, 0, 1]]");
+  }
+  if (!(k[0][0] > 0.0) || !(k[1][1] > 0.0)) reader.Fail("matrix", "focal lengths fx, fy must be positive");
+  camera.intrinsics = {k[0][0], k[1][1], k[0][2], k[1][2], k[0][1]};
+
+  std::size_t expected_coefficients = 0;  // any of 4, 5, 8 when no model is named
+  if (const toml::node* model = reader.Find("model")) {
+    const std::string name = reader.String("model", *model);
+    if (name == "opencv5") {
+      expected_coefficients = 5;
+    } else if (name == "opencv8") {
+      expected_coefficients = 8;
+    } else {
+      reader.Fail("model", "unknown camera model '" + Printable(name) + "' (expected opencv5 or opencv8)");
+    }
+  }
+  const std::vector<double> coefficients = reader.Numbers("distortions", reader.Require("distortions"), {4, 5, 8});
+  if (expected_coefficients != 0 && coefficients.size() != expected_coefficients) {
+    reader.Fail("distortions", "model " + std::string(expected_coefficients == 5 ? "opencv5" : "opencv8") +
+                                   " has " + std::to_string(expected_coefficients) + " coefficients, found " +
+                                   std::to_string(coefficients.size()));
+  }
+  camera.distortion = core::Distortion::FromCoefficients(coefficients.data(), static_cast<int>(coefficients.size()));
+
+  const std::vector<double> rotation = reader.Numbers("rotation", reader.Require("rotation"), {3});
+  const Eigen::Vector3d rodrigues(rotation[0], rotation[1], rotation[2]);
+  const Eigen::Quaterniond from_rodrigues = QuaternionFromRodrigues(rodrigues);
+  if (!from_rodrigues.coeffs().allFinite() || !(std::abs(from_rodrigues.norm() - 1.0) < 1e-9)) {
+    reader.Fail("rotation", "is not a usable Rodrigues vector");
+  }
+  camera.cam_from_world.rotation = from_rodrigues;
+  if (const toml::node* quaternion_node = reader.Find("quaternion_wxyz")) {
+    const std::vector<double> q = reader.Numbers("quaternion_wxyz", *quaternion_node, {4});
+    const Eigen::Quaterniond quaternion(q[0], q[1], q[2], q[3]);
+    if (!(std::abs(quaternion.norm() - 1.0) < 1e-9)) reader.Fail("quaternion_wxyz", "is not a unit quaternion");
+    const double difference =
+        (quaternion.toRotationMatrix() - from_rodrigues.toRotationMatrix()).cwiseAbs().maxCoeff();
+    if (!(difference < kQuaternionAgreement)) {
+      reader.Fail("quaternion_wxyz", "disagrees with rotation (edited by another tool?); remove one of them");
+    }
+    camera.cam_from_world.rotation = quaternion;
+  }
+
+  const std::vector<double> translation = reader.Numbers("translation", reader.Require("translation"), {3});
+  camera.cam_from_world.translation = {translation[0], translation[1], translation[2]};
+
+  if (const toml::node* fisheye = reader.Find("fisheye")) {
+    if (reader.Boolean("fisheye", *fisheye)) reader.Fail("fisheye", "fisheye lenses are not supported");
+  }
+  if (const toml::node* offset = reader.Find("time_offset_s")) {
+    camera.time_offset_s = reader.Number("time_offset_s", *offset);
+  }
+  return camera;
+}
+
+void ReadMetadata(const std::filesystem::path& path, const toml::node& node, core::Rig& rig) {
+  if (!node.is_table()) throw core::FileError(path, "metadata: expected a table, found " + TypeName(node));
+  const TableReader reader(path, "metadata", *node.as_table());
+  if (const toml::node* format = reader.Find("format")) {
+    const std::string name = reader.String("format", *format);
+    if (name != kFormatName) reader.Fail("format", "'" + Printable(name) + "' is not " + std::string(kFormatName));
+    const std::int64_t version = reader.WholeNumber("version", reader.Require("version"));
+    if (version < 1) reader.Fail("version", "must be 1 or more");
+    if (version > kFormatVersion) {
+      reader.Fail("version", std::to_string(version) + " is newer than this reader (" +
+                                 std::to_string(kFormatVersion) + "); update opticap");
+    }
+  }
+  if (const toml::node* units = reader.Find("units")) {
+    const std::string name = reader.String("units", *units);
+    if (name != "m") reader.Fail("units", "'" + Printable(name) + "' is not supported (translations are in metres, \"m\")");
+  }
+  if (const toml::node* rate = reader.Find("frame_rate_hz")) {
+    rig.frame_rate_hz = reader.Number("frame_rate_hz", *rate);
+    if (rig.frame_rate_hz < 0.0) reader.Fail("frame_rate_hz", "must not be negative");
+  }
+}
+
+// Table names in the order anipose gives cameras, with runs of digits
+// compared by value: cam_2 before cam_10.
+bool NaturalLess(std::string_view a, std::string_view b) {
+  std::size_t i = 0, j = 0;
+  const auto is_digit = [](char c) { return c >= '0' && c <= '9'; };
+  while (i < a.size() && j < b.size()) {
+    if (is_digit(a[i]) && is_digit(b[j])) {
+      std::size_t i_end = i, j_end = j;
+      while (i_end < a.size() && is_digit(a[i_end])) ++i_end;
+      while (j_end < b.size() && is_digit(b[j_end])) ++j_end;
+      std::string_view x = a.substr(i, i_end - i), y = b.substr(j, j_end - j);
+      while (x.size() > 1 && x[0] == '0') x.remove_prefix(1);
+      while (y.size() > 1 && y[0] == '0') y.remove_prefix(1);
+      if (x.size() != y.size()) return x.size() < y.size();
+      if (x != y) return x < y;
+      i = i_end;
+      j = j_end;
+    } else {
+      if (a[i] != b[j]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[j]);
+      ++i;
+      ++j;
+    }
+  }
+  if (a.size() - i != b.size() - j) return a.size() - i < b.size() - j;
+  return a < b;  // equal but for leading zeros: any fixed order
+}
+
+toml::table ParseToml(std::string_view text, const std::filesystem::path& path) {
+#if TOML_EXCEPTIONS
+  try {
+    return toml::parse(text, path.string());
+  } catch (const toml::parse_error& error) {
+    std::string description(error.description());
+    std::replace(description.begin(), description.end(), '\n', ' ');
+    throw core::FileError(path, "TOML syntax error at line " + std::to_string(error.source().begin.line) +
+                                    ", column " + std::to_string(error.source().begin.column) + ": " +
+                                    Printable(description));
+  }
+#else
+  toml::parse_result result = toml::parse(text, path.string());
+  if (!result) {
+    const toml::parse_error& error = result.error();
+    std::string description(error.description());
+    throw core::FileError(path, "TOML syntax error at line " + std::to_string(error.source().begin.line) +
+                                    ", column " + std::to_string(error.source().begin.column) + ": " +
+                                    Printable(description));
+  }
+  return std::move(result).table();
+#endif
+}
+
+// Shortest text that reads back to the same double, always with a '.' or an
+// exponent so that TOML reads a float.
+std::string FormatDouble(double value) {
+  if (!std::isfinite(value)) throw core::Error("rig file: a value is not finite");
+  char buffer[64];
+  const auto [end, error] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  if (error != std::errc()) throw core::Error("rig file: cannot format a number");
+  std::string text(buffer, end);
+  if (text.find_first_of(".e") == std::string::npos) text += ".0";
+  return text;
+}
+
+std::string FormatList(std::initializer_list<double> values) {
+  std::string text = "[";
+  for (const double value : values) {
+    if (text.size() > 1) text += ", ";
+    text += FormatDouble(value);
+  }
+  return text + "]";
+}
+
+// A TOML basic string.
+std::string Quoted(std::string_view text) {
+  std::string quoted = "\"";
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      quoted += '\\';
+      quoted += c;
+    } else if (byte < 0x20 || byte == 0x7F) {
+      char escape[8];
+      std::snprintf(escape, sizeof(escape), "\\u%04X", byte);
+      quoted += escape;
+    } else {
+      quoted += c;
+    }
+  }
+  return quoted + "\"";
+}
+
+std::string CheckedRigProblem(const core::Rig& rig) {
+  if (rig.cameras.empty()) return "a rig file needs at least one camera";
+  try {
+    rig.Check();
+  } catch (const core::Error& error) {
+    return error.what();
+  }
+  return {};
+}
+
+}  // namespace
+
+core::Rig ParseRigToml(std::string_view text, const std::filesystem::path& path) {
+  const toml::table document = ParseToml(text, path);
+
+  std::vector<std::pair<std::string, const toml::table*>> camera_tables;
+  core::Rig rig;
+  for (const auto& [key, node] : document) {
+    const std::string name(key.str());
+    if (name == "metadata") {
+      ReadMetadata(path, node, rig);
+    } else if (node.is_table() && node.as_table()->contains("matrix")) {
+      camera_tables.emplace_back(name, node.as_table());
+    } else if (node.is_table()) {
+      // A camera whose matrix went missing must not vanish from the rig.
+      for (const char* key : {"distortions", "rotation", "translation", "size"}) {
+        if (node.as_table()->contains(key)) {
+          throw core::FileError(path, "[" + Printable(name) +
+                                          "] matrix: missing (the table has the other keys of a camera)");
+        }
+      }
+    }
+  }
+  if (camera_tables.empty()) throw core::FileError(path, "no camera tables (tables with a 'matrix' key)");
+  std::stable_sort(camera_tables.begin(), camera_tables.end(),
+                   [](const auto& a, const auto& b) { return NaturalLess(a.first, b.first); });
+
+  std::set<std::string> names;
+  for (const auto& [table_name, table] : camera_tables) {
+    core::Camera camera = ReadCamera(path, table_name, *table);
+    if (!names.insert(camera.name).second) {
+      throw core::FileError(path, "[" + Printable(table_name) + "] name: '" + Printable(camera.name) +
+                                      "' is the name of an earlier camera too");
+    }
+    camera.id = core::CameraId(static_cast<std::int32_t>(rig.cameras.size()));
+    rig.cameras.push_back(std::move(camera));
+  }
+  if (const std::string problem = CheckedRigProblem(rig); !problem.empty()) throw core::FileError(path, problem);
+  return rig;
+}
+
+core::Rig ReadRigFile(const std::filesystem::path& path) {
+  std::error_code status;
+  const std::filesystem::file_status file = std::filesystem::status(path, status);
+  if (!std::filesystem::exists(file)) throw core::FileError(path, "no such file");
+  if (std::filesystem::is_directory(file)) throw core::FileError(path, "is a folder, not a rig file");
+  if (!std::filesystem::is_regular_file(file)) throw core::FileError(path, "is not a regular file");
+  const std::uintmax_t size = std::filesystem::file_size(path, status);
+  if (status) throw core::FileError(path, "cannot read its size: " + status.message());
+  if (size > kMaxRigFileBytes) {
+    throw core::FileError(path, "is " + std::to_string(size) + " bytes, more than a rig file can be (" +
+                                    std::to_string(kMaxRigFileBytes) + ")");
+  }
+  std::ifstream stream(path, std::ios::binary);
+  if (!stream) throw core::FileError(path, "cannot be opened");
+  std::string text(static_cast<std::size_t>(size), '\0');
+  stream.read(text.data(), static_cast<std::streamsize>(size));
+  if (static_cast<std::uintmax_t>(stream.gcount()) != size) throw core::FileError(path, "cannot be read");
+  return ParseRigToml(text, path);
+}
+
+std::string FormatRigToml(const core::Rig& rig) {
+  if (const std::string problem = CheckedRigProblem(rig); !problem.empty()) throw core::Error(problem);
+  std::ostringstream out;
+  out << "# opticap rig calibration: one table per camera, in the layout anipose and\n"
+         "# Pose2Sim read. rotation (Rodrigues vector, radians) and translation\n"
+         "# (metres) are cam_from_world: p_in_cam = R p_in_world + t, as OpenCV.\n"
+         "# World frame right-handed, Z up, floor z = 0. See docs/formats.md.\n";
+  for (std::size_t i = 0; i < rig.cameras.size(); ++i) {
+    const core::Camera& camera = rig.cameras[i];
+    const core::Intrinsics& k = camera.intrinsics;
+    const core::Distortion& d = camera.distortion;
+    const Eigen::Quaterniond& q = camera.cam_from_world.rotation;
+    const Eigen::Vector3d rodrigues = RodriguesFromQuaternion(q);
+    const Eigen::Vector3d& t = camera.cam_from_world.translation;
+    const bool rational = d.CoefficientCount() == 8;
+    out << "\n[cam_" << i << "]\n";
+    out << "name = " << Quoted(camera.name) << "\n";
+    out << "size = [" << camera.image_size.width_px << ", " << camera.image_size.height_px << "]\n";
+    out << "matrix = [" << FormatList({k.fx_px, k.skew, k.cx_px}) << ", " << FormatList({0.0, k.fy_px, k.cy_px})
+        << ", " << FormatList({0.0, 0.0, 1.0}) << "]\n";
+    out << "distortions = "
+        << (rational ? FormatList({d.k1, d.k2, d.p1, d.p2, d.k3, d.k4, d.k5, d.k6})
+                     : FormatList({d.k1, d.k2, d.p1, d.p2, d.k3}))
+        << "\n";
+    out << "rotation = " << FormatList({rodrigues.x(), rodrigues.y(), rodrigues.z()}) << "\n";
+    out << "translation = " << FormatList({t.x(), t.y(), t.z()}) << "\n";
+    out << "fisheye = false\n";
+    out << "model = \"" << (rational ? "opencv8" : "opencv5") << "\"\n";
+    out << "quaternion_wxyz = " << FormatList({q.w(), q.x(), q.y(), q.z()}) << "\n";
+    out << "time_offset_s = " << FormatDouble(camera.time_offset_s) << "\n";
+  }
+  out << "\n[metadata]\n";
+  out << "format = \"" << kFormatName << "\"\n";
+  out << "version = " << kFormatVersion << "\n";
+  out << "frame_rate_hz = " << FormatDouble(rig.frame_rate_hz) << "\n";
+  out << "units = \"m\"\n";
+  return out.str();
+}
+
+void WriteRigFile(const core::Rig& rig, const std::filesystem::path& path) {
+  std::string text;
+  try {
+    text = FormatRigToml(rig);
+  } catch (const core::Error& error) {
+    throw core::FileError(path, error.what());
+  }
+  WriteFileAtomically(path, [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); });
+}
+
+void WriteRigOpenCvYaml(const core::Rig& rig, const std::filesystem::path& path) {
+  if (const std::string problem = CheckedRigProblem(rig); !problem.empty()) throw core::FileError(path, problem);
+  std::string text;
+  try {
+    cv::FileStorage storage(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    storage << "format" << std::string(kFormatName);
+    storage << "version" << kFormatVersion;
+    storage << "frame_rate_hz" << rig.frame_rate_hz;
+    storage << "camera_count" << static_cast<int>(rig.cameras.size());
+    storage << "cameras" << "[";
+    for (const core::Camera& camera : rig.cameras) {
+      const Eigen::Matrix3d k = camera.intrinsics.Matrix();
+      const Eigen::Matrix3d r = camera.cam_from_world.RotationMatrix();
+      const Eigen::Vector3d rodrigues = RodriguesFromQuaternion(camera.cam_from_world.rotation);
+      const Eigen::Vector3d& t = camera.cam_from_world.translation;
+      const std::array<double, 8> all = camera.distortion.Coefficients();
+      cv::Mat camera_matrix(3, 3, CV_64F), rotation_matrix(3, 3, CV_64F);
+      for (int row = 0; row < 3; ++row) {
+        for (int col = 0; col < 3; ++col) {
+          camera_matrix.at<double>(row, col) = k(row, col);
+          rotation_matrix.at<double>(row, col) = r(row, col);
+        }
+      }
+      const int count = camera.distortion.CoefficientCount();
+      cv::Mat distortion(1, count, CV_64F);
+      for (int i = 0; i < count; ++i) distortion.at<double>(0, i) = all[static_cast<std::size_t>(i)];
+      const cv::Mat rvec = (cv::Mat_<double>(3, 1) << rodrigues.x(), rodrigues.y(), rodrigues.z());
+      const cv::Mat tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
+      storage << "{";
+      storage << "name" << camera.name;
+      storage << "image_width" << camera.image_size.width_px;
+      storage << "image_height" << camera.image_size.height_px;
+      storage << "camera_matrix" << camera_matrix;
+      storage << "distortion_coefficients" << distortion;
+      storage << "rvec" << rvec;
+      storage << "tvec" << tvec;
+      storage << "rotation_matrix" << rotation_matrix;
+      storage << "time_offset_s" << camera.time_offset_s;
+      storage << "}";
+    }
+    storage << "]";
+    text = storage.releaseAndGetString();
+  } catch (const cv::Exception& error) {
+    throw core::FileError(path, std::string("OpenCV cannot write the rig: ") + error.what());
+  }
+  WriteFileAtomically(path, [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); });
+}
+
+}  // namespace opticap::io
