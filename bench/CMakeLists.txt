@@ -11,3 +11,4 @@ endfunction()
 
 opticap_add_bench(c3d_read_bench opticap::io)
 opticap_add_bench(bvh_write_bench opticap::io)
+opticap_add_bench(marker_render_bench opticap::synthetic)

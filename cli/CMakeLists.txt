@@ -5,9 +5,12 @@ add_executable(opticap
   info_command.cc
   c3d_info.cc
   bvh_info.cc
+  rig_info.cc
+  frame_recording_info.cc
   convert_command.cc
+  synth_command.cc
 )
-target_link_libraries(opticap PRIVATE opticap::io nlohmann_json::nlohmann_json)
+target_link_libraries(opticap PRIVATE opticap::io opticap::synthetic nlohmann_json::nlohmann_json)
 
 # A small take written by opticap's own C3D writer, for the README's main job.
 add_executable(opticap_sample_take sample_take_main.cc)

@@ -11,5 +11,6 @@ using CommandHandler = int (*)(const std::vector<std::string>& args);
 
 int RunInfo(const std::vector<std::string>& args);
 int RunConvert(const std::vector<std::string>& args);
+int RunSynth(const std::vector<std::string>& args);
 
 }  // namespace opticap::cli

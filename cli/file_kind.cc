@@ -14,6 +14,8 @@ FileKind FileKindOf(const std::filesystem::path& path) {
   if (extension == ".bvh") return FileKind::kBvh;
   if (extension == ".csv") return FileKind::kCsv;
   if (extension == ".trc") return FileKind::kTrc;
+  if (extension == ".toml") return FileKind::kRig;
+  if (extension == ".ocfr") return FileKind::kFrameRecording;
   return FileKind::kUnknown;
 }
 
@@ -23,6 +25,8 @@ std::string_view ToString(FileKind kind) {
     case FileKind::kBvh: return "bvh";
     case FileKind::kCsv: return "csv";
     case FileKind::kTrc: return "trc";
+    case FileKind::kRig: return "rig";
+    case FileKind::kFrameRecording: return "frame recording";
     case FileKind::kUnknown: return "unknown";
   }
   return "unknown";

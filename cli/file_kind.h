@@ -6,7 +6,8 @@
 
 namespace opticap::cli {
 
-enum class FileKind { kC3d, kBvh, kCsv, kTrc, kUnknown };
+// .toml is a rig file; .ocfr a frame recording.
+enum class FileKind { kC3d, kBvh, kCsv, kTrc, kRig, kFrameRecording, kUnknown };
 
 FileKind FileKindOf(const std::filesystem::path& path);
 std::string_view ToString(FileKind kind);

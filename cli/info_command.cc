@@ -15,9 +15,11 @@ int RunInfo(const std::vector<std::string>& args) {
   switch (FileKindOf(path)) {
     case FileKind::kC3d: PrintC3dInfo(path, json); return 0;
     case FileKind::kBvh: PrintBvhInfo(path, json); return 0;
+    case FileKind::kRig: PrintRigInfo(path, json); return 0;
+    case FileKind::kFrameRecording: PrintFrameRecordingInfo(path, json); return 0;
     default: break;
   }
-  throw core::FileError(path, "unknown file type (expected .c3d or .bvh)");
+  throw core::FileError(path, "unknown file type (expected .c3d, .bvh, .toml or .ocfr)");
 }
 
 }  // namespace opticap::cli

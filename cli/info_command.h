@@ -7,5 +7,7 @@ namespace opticap::cli {
 
 void PrintC3dInfo(const std::filesystem::path& path, bool json);
 void PrintBvhInfo(const std::filesystem::path& path, bool json);
+void PrintRigInfo(const std::filesystem::path& path, bool json);             // rig file (.toml)
+void PrintFrameRecordingInfo(const std::filesystem::path& path, bool json);  // .ocfr
 
 }  // namespace opticap::cli

@@ -24,9 +24,12 @@ struct Command {
 };
 
 constexpr Command kCommands[] = {
-    {"info", opticap::cli::RunInfo, "info FILE [--json]           summary of a .c3d or .bvh file"},
+    {"info", opticap::cli::RunInfo, "info FILE [--json]           summary of a .c3d, .bvh, rig (.toml) or recording (.ocfr)"},
     {"convert", opticap::cli::RunConvert,
      "convert IN OUT [options]     c3d→csv|trc|c3d, bvh→csv|bvh (see --help)"},
+    {"synth", opticap::cli::RunSynth,
+     "synth [--scene NAME|FILE] --out DIR [--seed N] [--frames N]\n"
+     "                               rendered capture with exact ground truth (see --help)"},
 };
 
 void PrintUsage(std::FILE* stream) {

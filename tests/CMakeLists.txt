@@ -15,3 +15,9 @@ endfunction()
 opticap_add_cli_test(cli_c3d_test)
 opticap_add_cli_test(cli_bvh_test)
 opticap_add_cli_test(cli_bad_input_test)
+opticap_add_cli_test(cli_rig_test opticap::synthetic opticap::io)
+opticap_add_cli_test(cli_synth_test opticap::io)
+
+# core::Camera's projection against cv::projectPoints.
+opticap_add_test(tests projection_opencv_test SOURCES projection_opencv_test.cc
+  DEPS opticap::synthetic opencv_core opencv_calib3d)

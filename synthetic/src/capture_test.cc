@@ -1,0 +1,229 @@
+#include "opticap/synthetic/capture.h"
+
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "opticap/core/error.h"
+#include "opticap/io/c3d_reader.h"
+#include "opticap/io/c3d_trajectories.h"
+#include "opticap/io/c3d_writer.h"
+#include "opticap/io/rig_file.h"
+#include "opticap/synthetic/scene_file.h"
+
+namespace opticap::synthetic {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path FreshFolder(const std::string& name) {
+  const fs::path folder = fs::temp_directory_path() / ("opticap_capture_test_" + name);
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  return folder;
+}
+
+std::string FileText(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Every regular file under `folder`, relative, sorted.
+std::vector<fs::path> FilesUnder(const fs::path& folder) {
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::recursive_directory_iterator(folder)) {
+    if (entry.is_regular_file()) files.push_back(fs::relative(entry.path(), folder));
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+std::vector<std::vector<std::string>> CsvRows(const fs::path& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream stream(line);
+    std::string field;
+    while (std::getline(stream, field, ',')) fields.push_back(field);
+    if (!line.empty() && line.back() == ',') fields.emplace_back();
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+// A small walk: 4 cameras at 640×512, so that the tests stay quick.
+Scene SmallWalk() {
+  Scene scene = BuiltInScene("walk");
+  scene.rig.camera_count = 4;
+  scene.rig.image_size = {640, 512};
+  return scene;
+}
+
+TEST(SynthesizeCapture, SameSeedGivesTheSameBytesForAnyThreadCount) {
+  const fs::path a = FreshFolder("same_a");
+  const fs::path b = FreshFolder("same_b");
+  Scene scene = SmallWalk();
+  scene.dropped_frame_probability = 0.1;
+  CaptureOptions options;
+  options.frame_count = 4;
+  options.out_dir = a;
+  options.threads = 1;
+  SynthesizeCapture(scene, options);
+  options.out_dir = b;
+  options.threads = 3;
+  SynthesizeCapture(scene, options);
+  const std::vector<fs::path> files = FilesUnder(a);
+  ASSERT_EQ(files, FilesUnder(b));
+  EXPECT_GT(files.size(), 10u);
+  for (const fs::path& file : files) EXPECT_EQ(FileText(a / file), FileText(b / file)) << file;
+
+  // Another seed: another rig and other noise.
+  const fs::path c = FreshFolder("same_c");
+  scene.seed = 2;
+  options.out_dir = c;
+  SynthesizeCapture(scene, options);
+  EXPECT_NE(FileText(a / "rig.toml"), FileText(c / "rig.toml"));
+}
+
+TEST(SynthesizeCapture, Truth2dHoldsTheProjectionOfTruthC3d) {
+  const fs::path folder = FreshFolder("truth2d");
+  CaptureOptions options;
+  options.out_dir = folder;
+  options.frame_count = 3;
+  options.frames = FrameOutput::kNone;
+  const CaptureReport report = SynthesizeCapture(SmallWalk(), options);
+  EXPECT_EQ(report.marker_count, 41);
+  const core::Rig rig = io::ReadRigFile(folder / "rig.toml");
+  const core::MarkerTrajectories truth = io::TrajectoriesFromC3d(io::ReadC3d(folder / "truth.c3d"));
+  ASSERT_EQ(truth.FrameCount(), 3);
+  const auto rows = CsvRows(folder / "truth_2d.csv");
+  ASSERT_EQ(rows.size(), 4u * 3u * 41u);
+  int visible = 0;
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.size(), 6u);
+    const core::Camera* camera = rig.Find(row[0]);
+    ASSERT_NE(camera, nullptr) << row[0];
+    const int frame = std::stoi(row[1]);
+    const int marker = truth.FindMarker(row[2]);
+    ASSERT_GE(marker, 0) << row[2];
+    const auto uv = camera->ProjectToPixel(truth.At(frame, marker).p_in_world);
+    ASSERT_TRUE(uv.has_value());
+    // truth.c3d holds float mm: 1e-4 mm of rounding moves a pixel by far
+    // less than 1e-3 px at these distances.
+    EXPECT_NEAR(std::stod(row[3]), uv->x(), 1e-3);
+    EXPECT_NEAR(std::stod(row[4]), uv->y(), 1e-3);
+    visible += row[5] == "1";
+  }
+  // Most markers are seen by most cameras; some are hidden by the body.
+  EXPECT_GT(visible, static_cast<int>(rows.size()) / 2);
+  EXPECT_LT(visible, static_cast<int>(rows.size()));
+}
+
+TEST(SynthesizeCapture, DroppedFramesHaveNoImageAndNoVisibleMarkers) {
+  const fs::path folder = FreshFolder("dropped");
+  Scene scene = SmallWalk();
+  scene.dropped_frame_probability = 0.3;
+  CaptureOptions options;
+  options.out_dir = folder;
+  options.frame_count = 5;
+  const CaptureReport report = SynthesizeCapture(scene, options);
+  const auto dropped = CsvRows(folder / "dropped_frames.csv");
+  EXPECT_EQ(static_cast<std::int64_t>(dropped.size()), report.dropped_frames);
+  EXPECT_GT(report.dropped_frames, 0);
+  EXPECT_EQ(report.frames_written + report.dropped_frames, 4 * 5);
+  for (const auto& row : dropped) {
+    char name[16];
+    std::snprintf(name, sizeof(name), "%06d.png", std::stoi(row[1]));
+    EXPECT_FALSE(fs::exists(folder / "images" / row[0] / name));
+  }
+  for (const auto& row : CsvRows(folder / "truth_2d.csv")) {
+    for (const auto& drop : dropped) {
+      if (row[0] == drop[0] && row[1] == drop[1]) {
+        EXPECT_EQ(row[5], "0");
+      }
+    }
+  }
+}
+
+TEST(SynthesizeCapture, CalibrationSceneUsesTheRigOfTheSubjectScenes) {
+  const fs::path walk = FreshFolder("calib_walk");
+  const fs::path calibration = FreshFolder("calib");
+  CaptureOptions options;
+  options.frames = FrameOutput::kNone;
+  options.frame_count = 2;
+  options.out_dir = walk;
+  SynthesizeCapture(BuiltInScene("walk"), options);
+  options.out_dir = calibration;
+  Scene scene = BuiltInScene("calibration");
+  scene.calibration.board_poses.views_per_camera = 2;
+  scene.calibration.board_poses.shared_views = 2;
+  scene.calibration.lframe_frame_count = 2;
+  SynthesizeCapture(scene, options);
+  EXPECT_EQ(FileText(walk / "rig.toml"), FileText(calibration / "rig.toml"));
+  for (const char* file : {"board.toml", "board/truth_corners.csv", "board/board_poses.csv", "wand/truth.c3d",
+                           "wand/truth_2d.csv", "lframe/truth.c3d", "lframe/truth_2d.csv"}) {
+    EXPECT_TRUE(fs::exists(calibration / file)) << file;
+  }
+  EXPECT_EQ(io::ReadC3d(calibration / "wand/truth.c3d").data.frame_count, 2);
+}
+
+TEST(SynthesizeCapture, SceneFileReproducesTheCapture) {
+  const fs::path first = FreshFolder("scene_first");
+  const fs::path second = FreshFolder("scene_second");
+  Scene scene = SmallWalk();
+  scene.seed = 5;
+  CaptureOptions options;
+  options.frames = FrameOutput::kNone;
+  options.frame_count = 2;
+  options.out_dir = first;
+  SynthesizeCapture(scene, options);
+  const Scene reread = ReadSceneFile(first / "scene.toml");
+  options.frame_count.reset();
+  options.out_dir = second;
+  SynthesizeCapture(reread, options);
+  for (const char* file : {"rig.toml", "scene.toml", "truth.c3d", "truth_2d.csv", "truth_blobs.csv"}) {
+    EXPECT_EQ(FileText(first / file), FileText(second / file)) << file;
+  }
+}
+
+TEST(SynthesizeCapture, C3dWithoutLabelledPointsIsAnError) {
+  const fs::path folder = FreshFolder("nolabels");
+  core::MarkerTrajectories trajectories({"A", "B"}, 3, 100.0);
+  io::C3dFile file = io::C3dFromTrajectories(trajectories, "mm");
+  // Blank labels: a replay would not know which marker is which.
+  for (io::C3dGroup& group : file.groups) {
+    if (group.name != "POINT") continue;
+    for (io::C3dParameter& parameter : group.parameters) {
+      if (parameter.name == "LABELS") std::fill(parameter.chars.begin(), parameter.chars.end(), ' ');
+    }
+  }
+  io::WriteC3d(file, folder / "blank.c3d");
+  CaptureOptions options;
+  options.out_dir = folder / "out";
+  try {
+    SynthesizeCapture(ReplayScene(folder / "blank.c3d"), options);
+    FAIL() << "expected an error";
+  } catch (const core::Error& error) {
+    EXPECT_NE(std::string(error.what()).find("blank.c3d"), std::string::npos) << error.what();
+  }
+}
+
+TEST(SynthesizeCapture, UnknownSceneNamesTheKnownOnes) {
+  try {
+    BuiltInScene("walkk");
+    FAIL() << "expected an error";
+  } catch (const core::Error& error) {
+    EXPECT_NE(std::string(error.what()).find("walk, rom"), std::string::npos) << error.what();
+  }
+}
+
+}  // namespace
+}  // namespace opticap::synthetic

@@ -1,0 +1,375 @@
+#include "opticap/synthetic/subject.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+
+#include "opticap/core/error.h"
+#include "opticap/core/euler.h"
+
+namespace opticap::synthetic {
+namespace {
+
+// The body is laid out for this height and scaled to the one asked for.
+constexpr double kTemplateHeightM = 1.75;
+// A wrist bar holds its two markers this far beyond the skin (CMU's wrist
+// markers are 14 to 15 cm apart).
+constexpr double kWristBarStandoffM = 0.027;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+struct Range {
+  double min_deg = 0.0;
+  double max_deg = 0.0;
+};
+
+// A joint of the template, at its T-pose position in the world (metres, for
+// the template height). Ball joints take their limits per axis (x, y, z);
+// hinges take `x` as the range about axis_a; universal joints `x` about
+// axis_a and `y` about axis_b.
+struct JointTemplate {
+  std::string name;
+  std::string parent;  // empty for the root
+  Eigen::Vector3d position;
+  core::JointType type = core::JointType::kBall;
+  core::EulerOrder order = core::EulerOrder::kXYZ;
+  Range x, y, z;
+  Eigen::Vector3d axis_a = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d axis_b = Eigen::Vector3d::UnitY();
+};
+
+// A capsule of the template, fixed to a joint; endpoints in the world.
+struct CapsuleTemplate {
+  std::string joint;
+  Eigen::Vector3d a, b;
+  double radius_m;
+};
+
+// A marker of the template: the landmark's approximate position, pushed onto
+// the surface of its joint's capsule (plus the marker radius and standoff).
+struct MarkerTemplate {
+  std::string label;
+  std::string joint;
+  Eigen::Vector3d near;
+  double standoff_m = 0.0;
+};
+
+std::string Mirrored(const std::string& name) {
+  return name.rfind("Left", 0) == 0 ? "Right" + name.substr(4) : name;
+}
+
+Eigen::Vector3d MirroredPoint(const Eigen::Vector3d& p) { return {-p.x(), p.y(), p.z()}; }
+
+// Mirroring x → −x turns a rotation about axis n by θ into one about
+// (n.x, −n.y, −n.z) by θ: hinge and universal axes change so, ball-joint y
+// and z angles change sign.
+Eigen::Vector3d MirroredAxis(const Eigen::Vector3d& axis) { return {axis.x(), -axis.y(), -axis.z()}; }
+Range Negated(const Range& range) { return {-range.max_deg, -range.min_deg}; }
+
+JointTemplate MirroredJoint(const JointTemplate& left) {
+  JointTemplate right = left;
+  right.name = Mirrored(left.name);
+  right.parent = Mirrored(left.parent);
+  right.position = MirroredPoint(left.position);
+  if (left.type == core::JointType::kBall) {
+    right.y = Negated(left.y);
+    right.z = Negated(left.z);
+  }
+  right.axis_a = MirroredAxis(left.axis_a);
+  right.axis_b = MirroredAxis(left.axis_b);
+  return right;
+}
+
+JointTemplate Ball(std::string name, std::string parent, Eigen::Vector3d position, core::EulerOrder order,
+                   Range x, Range y, Range z) {
+  JointTemplate joint;
+  joint.name = std::move(name);
+  joint.parent = std::move(parent);
+  joint.position = position;
+  joint.type = core::JointType::kBall;
+  joint.order = order;
+  joint.x = x;
+  joint.y = y;
+  joint.z = z;
+  return joint;
+}
+
+JointTemplate Hinge(std::string name, std::string parent, Eigen::Vector3d position, Eigen::Vector3d axis,
+                    Range range) {
+  JointTemplate joint;
+  joint.name = std::move(name);
+  joint.parent = std::move(parent);
+  joint.position = position;
+  joint.type = core::JointType::kHinge;
+  joint.axis_a = axis;
+  joint.x = range;
+  return joint;
+}
+
+JointTemplate Universal(std::string name, std::string parent, Eigen::Vector3d position, Eigen::Vector3d axis_a,
+                        Range range_a, Eigen::Vector3d axis_b, Range range_b) {
+  JointTemplate joint;
+  joint.name = std::move(name);
+  joint.parent = std::move(parent);
+  joint.position = position;
+  joint.type = core::JointType::kUniversal;
+  joint.axis_a = axis_a;
+  joint.x = range_a;
+  joint.axis_b = axis_b;
+  joint.y = range_b;
+  return joint;
+}
+
+JointTemplate EndSite(const std::string& parent, Eigen::Vector3d position) {
+  JointTemplate joint;
+  joint.name = parent + "/EndSite";
+  joint.parent = parent;
+  joint.position = position;
+  joint.type = core::JointType::kFixed;
+  return joint;
+}
+
+// Left leg, trunk and head, left arm; the right limbs are mirrored copies.
+std::vector<JointTemplate> LeftLegTemplate() {
+  return {
+      Ball("LeftUpLeg", "Hips", {0.09, 0.0, 0.905}, core::EulerOrder::kXYZ, {-120, 30}, {-45, 25}, {-40, 40}),
+      Hinge("LeftLeg", "LeftUpLeg", {0.09, 0.0, 0.49}, Eigen::Vector3d::UnitX(), {0, 150}),
+      Universal("LeftFoot", "LeftLeg", {0.09, 0.0, 0.07}, Eigen::Vector3d::UnitX(), {-30, 50},
+                Eigen::Vector3d::UnitY(), {-20, 30}),
+      Hinge("LeftToeBase", "LeftFoot", {0.09, -0.15, 0.02}, Eigen::Vector3d::UnitX(), {-60, 30}),
+      EndSite("LeftToeBase", {0.09, -0.215, 0.02}),
+  };
+}
+
+std::vector<JointTemplate> TrunkTemplate() {
+  const core::EulerOrder zxy = core::EulerOrder::kZXY;
+  return {
+      Ball("LowerBack", "Hips", {0.0, 0.0, 1.00}, zxy, {-25, 45}, {-25, 25}, {-30, 30}),
+      Ball("Spine", "LowerBack", {0.0, 0.0, 1.13}, zxy, {-20, 40}, {-20, 20}, {-25, 25}),
+      Ball("Spine1", "Spine", {0.0, 0.0, 1.27}, zxy, {-15, 30}, {-20, 20}, {-25, 25}),
+      Ball("Neck", "Spine1", {0.0, 0.0, 1.44}, zxy, {-35, 40}, {-30, 30}, {-40, 40}),
+      Ball("Neck1", "Neck", {0.0, 0.0, 1.50}, zxy, {-30, 35}, {-25, 25}, {-35, 35}),
+      Ball("Head", "Neck1", {0.0, 0.0, 1.56}, zxy, {-30, 35}, {-25, 25}, {-35, 35}),
+      EndSite("Head", {0.0, 0.0, 1.75}),
+  };
+}
+
+std::vector<JointTemplate> LeftArmTemplate() {
+  const core::EulerOrder yzx = core::EulerOrder::kYZX;
+  return {
+      Ball("LeftShoulder", "Spine1", {0.02, 0.0, 1.40}, yzx, {-15, 15}, {-30, 10}, {-25, 15}),
+      Ball("LeftArm", "LeftShoulder", {0.18, 0.0, 1.42}, yzx, {-80, 80}, {-95, 95}, {-85, 45}),
+      Hinge("LeftForeArm", "LeftArm", {0.47, 0.0, 1.42}, -Eigen::Vector3d::UnitZ(), {0, 150}),
+      Universal("LeftHand", "LeftForeArm", {0.73, 0.0, 1.42}, Eigen::Vector3d::UnitY(), {-70, 80},
+                Eigen::Vector3d::UnitZ(), {-20, 35}),
+      EndSite("LeftHand", {0.91, 0.0, 1.42}),
+  };
+}
+
+std::vector<JointTemplate> JointsTemplate() {
+  JointTemplate hips;
+  hips.name = "Hips";
+  hips.position = {0.0, 0.0, 0.97};
+  hips.type = core::JointType::kFreeRoot;
+  std::vector<JointTemplate> joints = {hips};
+  const auto append = [&joints](const std::vector<JointTemplate>& part, bool mirror) {
+    for (const JointTemplate& joint : part) joints.push_back(mirror ? MirroredJoint(joint) : joint);
+  };
+  append(LeftLegTemplate(), false);
+  append(LeftLegTemplate(), true);
+  append(TrunkTemplate(), false);
+  append(LeftArmTemplate(), false);
+  append(LeftArmTemplate(), true);
+  return joints;
+}
+
+std::vector<CapsuleTemplate> CapsulesTemplate() {
+  std::vector<CapsuleTemplate> capsules = {
+      {"Hips", {-0.08, 0.0, 0.96}, {0.08, 0.0, 0.96}, 0.102},        // pelvis, wider than deep
+      {"LowerBack", {0.0, 0.0, 1.06}, {0.0, 0.0, 1.12}, 0.10},       // abdomen
+      {"Spine", {0.0, 0.0, 1.15}, {0.0, 0.0, 1.25}, 0.118},          // lower ribs
+      {"Spine1", {-0.05, 0.0, 1.33}, {0.05, 0.0, 1.33}, 0.12},       // chest
+      {"Neck", {0.0, 0.0, 1.44}, {0.0, 0.0, 1.53}, 0.05},
+      {"Head", {0.0, -0.01, 1.62}, {0.0, -0.01, 1.66}, 0.09},
+  };
+  const std::vector<CapsuleTemplate> left = {
+      {"LeftShoulder", {0.04, 0.0, 1.43}, {0.17, 0.0, 1.43}, 0.04},
+      {"LeftArm", {0.20, 0.0, 1.42}, {0.45, 0.0, 1.42}, 0.045},
+      {"LeftForeArm", {0.49, 0.0, 1.42}, {0.71, 0.0, 1.42}, 0.038},
+      {"LeftHand", {0.75, 0.0, 1.42}, {0.87, 0.0, 1.42}, 0.03},
+      {"LeftUpLeg", {0.09, 0.0, 0.87}, {0.09, 0.0, 0.53}, 0.07},
+      {"LeftLeg", {0.09, 0.0, 0.46}, {0.09, 0.0, 0.115}, 0.05},
+      {"LeftFoot", {0.09, 0.035, 0.03}, {0.09, -0.135, 0.03}, 0.03},   // heel to metatarsal heads
+      {"LeftToeBase", {0.09, -0.16, 0.022}, {0.09, -0.195, 0.022}, 0.022},
+  };
+  for (const CapsuleTemplate& capsule : left) capsules.push_back(capsule);
+  for (const CapsuleTemplate& capsule : left) {
+    capsules.push_back({Mirrored(capsule.joint), MirroredPoint(capsule.a), MirroredPoint(capsule.b), capsule.radius_m});
+  }
+  return capsules;
+}
+
+std::vector<MarkerTemplate> MarkersTemplate() {
+  // Left-side landmarks; the right side mirrors them except where a real
+  // suit is asymmetric (thigh, shank, upper-arm and forearm markers at other
+  // heights, RBAC on the right scapula only).
+  const std::map<std::string, MarkerTemplate> left = {
+      {"FWT", {"LFWT", "Hips", {0.11, -0.10, 0.99}}},          // anterior superior iliac spine
+      {"BWT", {"LBWT", "Hips", {0.057, 0.10, 1.01}}},           // posterior superior iliac spine
+      {"THI", {"LTHI", "LeftUpLeg", {0.17, -0.05, 0.72}}},     // lateral thigh, low on the left
+      {"KNE", {"LKNE", "LeftUpLeg", {0.16, 0.0, 0.50}}},       // lateral femoral epicondyle
+      {"SHN", {"LSHN", "LeftLeg", {0.14, -0.04, 0.33}}},       // lateral shank, low on the left
+      {"ANK", {"LANK", "LeftLeg", {0.135, 0.0, 0.075}}},       // lateral malleolus
+      {"HEE", {"LHEE", "LeftFoot", {0.09, 0.10, 0.03}}},       // calcaneus, back of the heel
+      {"MT5", {"LMT5", "LeftFoot", {0.14, -0.145, 0.02}}},    // fifth metatarsal head
+      {"TOE", {"LTOE", "LeftToeBase", {0.08, -0.165, 0.06}}},  // over the second metatarsal head
+      {"FHD", {"LFHD", "Head", {0.073, -0.08, 1.64}}},        // front of the head, temple
+      {"BHD", {"LBHD", "Head", {0.056, 0.075, 1.57}}},        // back of the head
+      {"SHO", {"LSHO", "LeftShoulder", {0.178, 0.0, 1.48}}},   // acromion
+      {"UPA", {"LUPA", "LeftArm", {0.345, 0.01, 1.48}}},        // lateral upper arm, near the elbow on the left
+      {"ELB", {"LELB", "LeftArm", {0.46, 0.0, 1.47}}},         // lateral humeral epicondyle
+      {"FRM", {"LFRM", "LeftForeArm", {0.58, 0.02, 1.47}}},    // dorsal forearm, near the wrist on the left
+      {"WRA", {"LWRA", "LeftForeArm", {0.72, -0.10, 1.42}, kWristBarStandoffM}},  // wrist bar, thumb side
+      {"WRB", {"LWRB", "LeftForeArm", {0.72, 0.10, 1.42}, kWristBarStandoffM}},   // wrist bar, little-finger side
+      {"FIN", {"LFIN", "LeftHand", {0.80, -0.025, 1.45}}},     // second metacarpal head, dorsum
+  };
+  const std::map<std::string, Eigen::Vector3d> right_near = {
+      {"THI", {-0.17, -0.05, 0.84}},
+      {"SHN", {-0.14, -0.04, 0.40}},
+      {"UPA", {-0.25, 0.01, 1.48}},
+      {"FRM", {-0.54, 0.02, 1.47}},
+  };
+  const auto side = [&](const std::string& key, bool right) {
+    MarkerTemplate marker = left.at(key);
+    if (!right) return marker;
+    marker.label = "R" + marker.label.substr(1);
+    marker.joint = Mirrored(marker.joint);
+    const auto special = right_near.find(key);
+    marker.near = special != right_near.end() ? special->second : MirroredPoint(marker.near);
+    return marker;
+  };
+  const std::map<std::string, MarkerTemplate> centre = {
+      {"CLAV", {"CLAV", "Spine1", {0.0, -0.08, 1.43}}},   // jugular notch
+      {"STRN", {"STRN", "Spine", {0.0, -0.12, 1.265}}},    // xiphoid process
+      {"C7", {"C7", "Spine1", {0.0, 0.07, 1.46}}},        // 7th cervical spinous process
+      {"T10", {"T10", "Spine", {0.0, 0.12, 1.22}}},       // 10th thoracic spinous process
+      {"RBAC", {"RBAC", "Spine1", {-0.12, 0.10, 1.33}}},  // right scapula
+  };
+  std::vector<MarkerTemplate> markers;
+  for (const std::string_view label : kCmu41MarkerLabels) {
+    const std::string text(label);
+    const auto in_centre = centre.find(text);
+    if (in_centre != centre.end()) {
+      markers.push_back(in_centre->second);
+    } else {
+      markers.push_back(side(text.substr(1), text[0] == 'R'));
+    }
+  }
+  return markers;
+}
+
+core::JointLimits LimitsOf(const JointTemplate& joint) {
+  core::JointLimits limits;
+  if (joint.type == core::JointType::kFreeRoot || joint.type == core::JointType::kFixed) return limits;
+  limits.enabled = true;
+  limits.order = joint.order;
+  limits.min_rad.setZero();
+  limits.max_rad.setZero();
+  const Range ranges[3] = {joint.x, joint.y, joint.z};
+  if (joint.type == core::JointType::kBall) {
+    for (int i = 0; i < 3; ++i) {
+      const Range& range = ranges[core::EulerAxis(joint.order, i)];
+      limits.min_rad[i] = range.min_deg * kDeg;
+      limits.max_rad[i] = range.max_deg * kDeg;
+    }
+  } else {
+    const int count = joint.type == core::JointType::kHinge ? 1 : 2;
+    for (int i = 0; i < count; ++i) {
+      limits.min_rad[i] = ranges[i].min_deg * kDeg;
+      limits.max_rad[i] = ranges[i].max_deg * kDeg;
+    }
+  }
+  return limits;
+}
+
+Eigen::Vector3d ClosestPointOnSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d ab = b - a;
+  const double length2 = ab.squaredNorm();
+  if (length2 <= 0.0) return a;
+  return a + std::clamp((p - a).dot(ab) / length2, 0.0, 1.0) * ab;
+}
+
+}  // namespace
+
+void SubjectOptions::Check() const {
+  if (!(height_m >= 1.0 && height_m <= 2.3)) {
+    throw core::Error("subject: height_m must be between 1.0 and 2.3 m, not " + std::to_string(height_m));
+  }
+  if (!(marker_radius_m >= 0.002 && marker_radius_m <= 0.02)) {
+    throw core::Error("subject: marker_radius_m must be between 0.002 and 0.02 m, not " +
+                      std::to_string(marker_radius_m));
+  }
+}
+
+Subject MakeCmu41Subject(const SubjectOptions& options) {
+  options.Check();
+  const double scale = options.height_m / kTemplateHeightM;
+
+  const std::vector<JointTemplate> templates = JointsTemplate();
+  std::map<std::string, int> index;
+  std::vector<core::Joint> joints;
+  joints.reserve(templates.size());
+  for (const JointTemplate& spec : templates) {
+    core::Joint joint;
+    joint.name = spec.name;
+    if (spec.parent.empty()) {
+      joint.offset_in_parent = scale * spec.position;
+    } else {
+      joint.parent = index.at(spec.parent);
+      joint.offset_in_parent = scale * (spec.position - templates[joint.parent].position);
+    }
+    joint.type = spec.type;
+    joint.axis_a = spec.axis_a;
+    joint.axis_b = spec.axis_b;
+    joint.limits = LimitsOf(spec);
+    index[spec.name] = static_cast<int>(joints.size());
+    joints.push_back(std::move(joint));
+  }
+
+  Subject subject;
+  subject.name = "cmu41";
+  subject.height_m = options.height_m;
+  subject.marker_radius_m = options.marker_radius_m;
+  subject.skeleton = core::Skeleton(std::move(joints));
+
+  // T-pose world positions of the joints: every frame is parallel to the
+  // world there, so a point's offset in a joint is its world position minus
+  // the joint's.
+  const auto joint_position = [&](const std::string& name) { return scale * templates[index.at(name)].position; };
+
+  std::map<std::string, int> capsule_of_joint;
+  for (const CapsuleTemplate& spec : CapsulesTemplate()) {
+    const Eigen::Vector3d origin = joint_position(spec.joint);
+    capsule_of_joint[spec.joint] = static_cast<int>(subject.capsules.size());
+    subject.capsules.push_back(
+        {index.at(spec.joint), scale * spec.a - origin, scale * spec.b - origin, scale * spec.radius_m});
+  }
+
+  subject.marker_set.name = "cmu41";
+  for (const MarkerTemplate& spec : MarkersTemplate()) {
+    const BodyCapsule& capsule = subject.capsules[capsule_of_joint.at(spec.joint)];
+    const Eigen::Vector3d near_in_joint = scale * spec.near - joint_position(spec.joint);
+    const Eigen::Vector3d on_axis = ClosestPointOnSegment(capsule.a_in_joint, capsule.b_in_joint, near_in_joint);
+    const Eigen::Vector3d normal = (near_in_joint - on_axis).normalized();
+    core::MarkerAttachment marker;
+    marker.name = spec.label;
+    marker.joint = index.at(spec.joint);
+    marker.offset_in_joint = on_axis + (capsule.radius_m + options.marker_radius_m + spec.standoff_m) * normal;
+    subject.marker_set.markers.push_back(std::move(marker));
+  }
+  subject.marker_set.Check(subject.skeleton.JointCount());
+  return subject;
+}
+
+}  // namespace opticap::synthetic
