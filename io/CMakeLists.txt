@@ -28,6 +28,7 @@ opticap_add_library(io
     src/bvh_writer.cc
     src/board_file.cc
     src/rig_file.cc
+    src/toml_document.cc
     src/rodrigues.cc
     src/image_file.cc
     src/crc32.cc
@@ -91,6 +92,7 @@ opticap_add_test(io rig_file_test SOURCES src/rig_file_test.cc src/io_test_suppo
 opticap_add_test(io rodrigues_test SOURCES src/rodrigues_test.cc DEPS opticap::io opencv_core opencv_calib3d)
 opticap_add_test(io image_file_test SOURCES src/image_file_test.cc src/io_test_support.cc
   DEPS opticap::io opencv_core opencv_imgcodecs)
-opticap_add_test(io frame_payload_codec_test SOURCES src/frame_payload_codec_test.cc DEPS opticap::io)
+opticap_add_test(io frame_payload_codec_test SOURCES src/frame_payload_codec_test.cc src/io_test_support.cc
+  DEPS opticap::io)
 opticap_add_test(io frame_recording_test SOURCES src/frame_recording_test.cc src/io_test_support.cc
   DEPS opticap::io)

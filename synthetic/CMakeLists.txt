@@ -19,7 +19,7 @@ set(OPTICAP_SYNTHETIC_RIG_SOURCES src/rig_generator.cc)
 # Marker imaging, visibility, ghosts.
 set(OPTICAP_SYNTHETIC_IMAGING_SOURCES
   src/marker_imaging.cc src/undistortion_grid.cc src/radiance_tile.cc src/background_noise.cc
-  src/visibility.cc src/ghosts.cc)
+  src/ray_reach.cc src/visibility.cc src/ghosts.cc)
 # Calibration objects: boards, wand, L-frame.
 set(OPTICAP_SYNTHETIC_CALIBRATION_SOURCES
   src/apriltag_family.cc src/board_texture.cc src/board_rendering.cc src/board_poses.cc src/wand.cc

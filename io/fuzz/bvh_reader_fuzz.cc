@@ -5,10 +5,10 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstdlib>
 #include <sstream>
 #include <string_view>
 
+#include "fuzz_require.h"
 #include "opticap/core/error.h"
 #include "opticap/core/forward_kinematics.h"
 #include "opticap/io/bvh_motion.h"
@@ -19,10 +19,7 @@
 namespace {
 
 using namespace opticap;
-
-void Require(bool condition) {
-  if (!condition) std::abort();
-}
+using fuzz::Require;
 
 void CheckInvariants(const io::BvhFile& file) {
   Require(!file.joints.empty());

@@ -42,7 +42,11 @@ void SyncToDisk(const std::filesystem::path& path) {
 
 }  // namespace
 
-AtomicFileStream::AtomicFileStream(std::filesystem::path path) : path_(std::move(path)) {
+AtomicFileStream::AtomicFileStream(std::filesystem::path path)
+    : AtomicFileStream(std::move(path), ".tmp-" + RandomSuffix()) {}
+
+AtomicFileStream::AtomicFileStream(std::filesystem::path path, std::string_view temporary_suffix)
+    : path_(std::move(path)) {
   if (path_.empty()) throw core::FileError(path_, "no file name given");
   const std::filesystem::path folder = path_.parent_path().empty()
                                            ? std::filesystem::path(".")
@@ -54,7 +58,7 @@ AtomicFileStream::AtomicFileStream(std::filesystem::path path) : path_(std::move
   if (std::filesystem::is_directory(path_, status)) {
     throw core::FileError(path_, "is a folder, not a file");
   }
-  temporary_path_ = path_.string() + ".tmp-" + RandomSuffix();
+  temporary_path_ = path_.string() + std::string(temporary_suffix);
   stream_.open(temporary_path_, std::ios::binary | std::ios::trunc);
   if (!stream_) {
     const int error = errno;

@@ -1,28 +1,14 @@
 #include "frame_payload_codec.h"
 
 #include <cstdint>
-#include <random>
 
 #include <gtest/gtest.h>
 
+#include "io_test_support.h"
 #include "opticap/core/error.h"
 
 namespace opticap::io {
 namespace {
-
-// Every pixel random over the whole range: no zero runs to exploit.
-core::Image NoisyImage(core::ImageSize size, core::PixelFormat format, std::uint64_t seed) {
-  std::mt19937_64 engine(seed);
-  core::Image image(size, format);
-  for (int y = 0; y < image.Height(); ++y) {
-    if (format == core::PixelFormat::kMono16) {
-      for (std::uint16_t& value : image.Row16(y)) value = static_cast<std::uint16_t>(engine());
-    } else {
-      for (std::uint8_t& value : image.Row8(y)) value = static_cast<std::uint8_t>(engine());
-    }
-  }
-  return image;
-}
 
 // A dark frame with a few bright discs (markers), a hot pixel, pixels on
 // the borders and a row of isolated noise: what a marker camera delivers.
@@ -78,8 +64,8 @@ void ExpectRoundTrip(const core::Image& image, FramePayloadEncoding expected_enc
 
 TEST(FramePayloadCodec, LosslessOnNoisyImages) {
   for (const core::PixelFormat format : {core::PixelFormat::kMono8, core::PixelFormat::kMono16}) {
-    ExpectRoundTrip(NoisyImage({641, 97}, format, 1), FramePayloadEncoding::kRaw);
-    ExpectRoundTrip(NoisyImage({1, 1}, format, 2), FramePayloadEncoding::kRaw);
+    ExpectRoundTrip(testing::RandomImage({641, 97}, format, 1), FramePayloadEncoding::kRaw);
+    ExpectRoundTrip(testing::RandomImage({1, 1}, format, 2), FramePayloadEncoding::kRaw);
   }
 }
 

@@ -1,7 +1,6 @@
 #include "opticap/io/frame_recording.h"
 
 #include <bit>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -9,15 +8,10 @@
 #include <sstream>
 #include <system_error>
 
-#if __has_include(<fcntl.h>) && __has_include(<unistd.h>)
-#include <fcntl.h>
-#include <unistd.h>
-#define OPTICAP_HAS_FSYNC 1
-#endif
-
 #include "crc32.h"
 #include "frame_payload_codec.h"
 #include "opticap/core/error.h"
+#include "opticap/io/atomic_file.h"
 
 namespace opticap::io {
 namespace {
@@ -65,17 +59,6 @@ std::string Hex32(std::uint32_t value) {
   return text;
 }
 
-void SyncToDisk(const std::filesystem::path& path) {
-#ifdef OPTICAP_HAS_FSYNC
-  const int descriptor = ::open(path.c_str(), O_RDONLY);
-  if (descriptor < 0) return;
-  ::fsync(descriptor);
-  ::close(descriptor);
-#else
-  (void)path;
-#endif
-}
-
 std::vector<std::uint8_t> EncodeHeader(const FrameRecordingHeader& header) {
   std::vector<std::uint8_t> bytes(kFileMagic, kFileMagic + 8);
   Put32(bytes, static_cast<std::uint32_t>(kFrameRecordingVersion));
@@ -93,6 +76,16 @@ std::vector<std::uint8_t> EncodeHeader(const FrameRecordingHeader& header) {
   for (int i = 0; i < 4; ++i) bytes[12 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(size >> (8 * i));
   Put32(bytes, ComputeCrc32(bytes));
   return bytes;
+}
+
+// `header`, or a core::FileError naming `path` when it breaks the limits.
+FrameRecordingHeader CheckedHeader(const std::filesystem::path& path, FrameRecordingHeader header) {
+  try {
+    header.Check();
+  } catch (const core::Error& error) {
+    throw core::FileError(path, error.what());
+  }
+  return header;
 }
 
 bool SameLayout(const core::Image& image, const FrameRecordingCamera& camera) {
@@ -134,39 +127,11 @@ void FrameRecordingHeader::Check() const {
 // ---------------------------------------------------------------- writer
 
 FrameRecordingWriter::FrameRecordingWriter(const std::filesystem::path& path, FrameRecordingHeader header)
-    : path_(path), temporary_path_(path.string() + ".tmp"), header_(std::move(header)) {
-  try {
-    header_.Check();
-  } catch (const core::Error& error) {
-    throw core::FileError(path_, error.what());
-  }
-  if (path_.empty()) throw core::FileError(path_, "no file name given");
-  std::error_code status;
-  const std::filesystem::path folder = path_.parent_path().empty() ? std::filesystem::path(".") : path_.parent_path();
-  if (!std::filesystem::is_directory(folder, status)) {
-    throw core::FileError(path_, "folder " + folder.string() + " does not exist");
-  }
-  if (std::filesystem::is_directory(path_, status)) throw core::FileError(path_, "is a folder, not a file");
-  stream_.open(temporary_path_, std::ios::binary | std::ios::trunc);
-  if (!stream_) {
-    const int error = errno;
-    throw core::FileError(path_, "cannot create " + temporary_path_.string() + ": " + std::strerror(error));
-  }
+    : path_(path), header_(CheckedHeader(path, std::move(header))), file_(path, ".tmp") {
   const std::vector<std::uint8_t> bytes = EncodeHeader(header_);
-  stream_.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (!stream_) {
-    stream_.close();
-    std::filesystem::remove(temporary_path_, status);
-    throw core::FileError(path_, "writing failed (disk full?)");
-  }
+  file_.Stream().write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  if (!file_.Stream()) throw core::FileError(path_, "writing failed (disk full?)");
   last_frame_index_.assign(header_.cameras.size(), -1);
-}
-
-FrameRecordingWriter::~FrameRecordingWriter() {
-  if (closed_) return;
-  stream_.close();
-  std::error_code ignored;
-  std::filesystem::remove(temporary_path_, ignored);
 }
 
 void FrameRecordingWriter::Write(const FrameRecord& record) {
@@ -208,23 +173,18 @@ void FrameRecordingWriter::Write(const FrameRecord& record) {
   std::vector<std::uint8_t> tail;
   Put32(tail, crc.Value());
 
-  stream_.write(reinterpret_cast<const char*>(head.data()), static_cast<std::streamsize>(head.size()));
-  stream_.write(reinterpret_cast<const char*>(buffer_.data()), static_cast<std::streamsize>(buffer_.size()));
-  stream_.write(reinterpret_cast<const char*>(tail.data()), static_cast<std::streamsize>(tail.size()));
-  if (!stream_) throw core::FileError(path_, "writing failed (disk full?)");
+  std::ostream& stream = file_.Stream();
+  stream.write(reinterpret_cast<const char*>(head.data()), static_cast<std::streamsize>(head.size()));
+  stream.write(reinterpret_cast<const char*>(buffer_.data()), static_cast<std::streamsize>(buffer_.size()));
+  stream.write(reinterpret_cast<const char*>(tail.data()), static_cast<std::streamsize>(tail.size()));
+  if (!stream) throw core::FileError(path_, "writing failed (disk full?)");
   last_frame_index_[camera_index] = record.frame_index;
   ++record_count_;
 }
 
 void FrameRecordingWriter::Close() {
   if (closed_) return;
-  stream_.flush();
-  stream_.close();
-  if (stream_.fail()) throw core::FileError(path_, "writing failed (disk full?)");
-  SyncToDisk(temporary_path_);
-  std::error_code status;
-  std::filesystem::rename(temporary_path_, path_, status);
-  if (status) throw core::FileError(path_, "cannot replace the file: " + status.message());
+  file_.Commit();
   closed_ = true;
 }
 

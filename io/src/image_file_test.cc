@@ -1,7 +1,6 @@
 #include "opticap/io/image_file.h"
 
 #include <cstdint>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -16,19 +15,6 @@ namespace opticap::io {
 namespace {
 
 namespace fs = std::filesystem;
-
-core::Image RandomImage(core::ImageSize size, core::PixelFormat format, std::uint64_t seed) {
-  std::mt19937_64 engine(seed);
-  core::Image image(size, format);
-  for (int y = 0; y < image.Height(); ++y) {
-    if (format == core::PixelFormat::kMono16) {
-      for (std::uint16_t& value : image.Row16(y)) value = static_cast<std::uint16_t>(engine());
-    } else {
-      for (std::uint8_t& value : image.Row8(y)) value = static_cast<std::uint8_t>(engine());
-    }
-  }
-  return image;
-}
 
 class ImageFileTest : public ::testing::Test {
  protected:
@@ -56,7 +42,7 @@ class ImageFileTest : public ::testing::Test {
 TEST_F(ImageFileTest, PngRoundTripIsExactForBothDepths) {
   for (const core::PixelFormat format : {core::PixelFormat::kMono8, core::PixelFormat::kMono16}) {
     for (const int level : {0, 1, 9}) {
-      const core::Image image = RandomImage({123, 45}, format, static_cast<std::uint64_t>(level) + 1);
+      const core::Image image = testing::RandomImage({123, 45}, format, static_cast<std::uint64_t>(level) + 1);
       const fs::path path = folder_ / ("image_" + std::to_string(level) + ".png");
       WritePng(image, path, level);
       const core::Image read = ReadImageFile(path);
@@ -117,7 +103,7 @@ TEST_F(ImageFileTest, ColourAndAlphaImagesAreRejected) {
 }
 
 TEST_F(ImageFileTest, BadFilesAreFileErrors) {
-  const core::Image image = RandomImage({64, 48}, core::PixelFormat::kMono8, 3);
+  const core::Image image = testing::RandomImage({64, 48}, core::PixelFormat::kMono8, 3);
   WritePng(image, folder_ / "good.png");
   const std::vector<std::uint8_t> good = testing::FileBytes(folder_ / "good.png");
   ASSERT_GT(good.size(), 100u);
@@ -158,7 +144,7 @@ TEST_F(ImageFileTest, BadFilesAreFileErrors) {
 
 TEST_F(ImageFileTest, WriteChecksItsArguments) {
   EXPECT_THROW(WritePng(core::Image(), folder_ / "empty.png"), core::FileError);
-  const core::Image image = RandomImage({8, 8}, core::PixelFormat::kMono8, 4);
+  const core::Image image = testing::RandomImage({8, 8}, core::PixelFormat::kMono8, 4);
   EXPECT_THROW(WritePng(image, folder_ / "x.png", 10), core::FileError);
   EXPECT_THROW(WritePng(image, folder_ / "x.png", -1), core::FileError);
   EXPECT_THROW(WritePng(image, folder_ / "missing" / "x.png"), core::FileError);

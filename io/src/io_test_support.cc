@@ -5,6 +5,7 @@
 #include <bit>
 #include <fstream>
 #include <iterator>
+#include <random>
 #include <sstream>
 #include <utility>
 
@@ -45,6 +46,19 @@ void WriteFileBytes(const fs::path& path, const std::vector<std::uint8_t>& bytes
 void WriteFileText(const fs::path& path, std::string_view text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
+}
+
+core::Image RandomImage(core::ImageSize size, core::PixelFormat format, std::uint64_t seed) {
+  std::mt19937_64 engine(seed);
+  core::Image image(size, format);
+  for (int y = 0; y < image.Height(); ++y) {
+    if (format == core::PixelFormat::kMono16) {
+      for (std::uint16_t& value : image.Row16(y)) value = static_cast<std::uint16_t>(engine());
+    } else {
+      for (std::uint8_t& value : image.Row8(y)) value = static_cast<std::uint8_t>(engine());
+    }
+  }
+  return image;
 }
 
 std::vector<std::string> TextLines(const std::string& text) {

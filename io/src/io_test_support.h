@@ -1,7 +1,7 @@
 #pragma once
 // What the io tests share: a fresh folder per test, whole-file reads and
-// writes, line and field splitting, the real C3D data folder, C3D parameter
-// and group builders, and point-sample comparisons.
+// writes, random images, line and field splitting, the real C3D data
+// folder, C3D parameter and group builders, and point-sample comparisons.
 
 #include <cstdint>
 #include <filesystem>
@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "opticap/core/image.h"
 #include "opticap/io/c3d_file.h"
 
 namespace opticap::io::testing {
@@ -26,6 +27,10 @@ std::vector<std::uint8_t> FileBytes(const std::filesystem::path& path);
 // Writes `bytes` to `path`, replacing what was there.
 void WriteFileBytes(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes);
 void WriteFileText(const std::filesystem::path& path, std::string_view text);
+
+// An image of `size` and `format` with every pixel random over the whole
+// range (no zero runs to compress), the same for the same `seed`.
+core::Image RandomImage(core::ImageSize size, core::PixelFormat format, std::uint64_t seed);
 
 // The lines of `text` as std::getline gives them: split at '\n', no empty
 // line after a final '\n'.

@@ -2,15 +2,12 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cstdio>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <iterator>
 #include <set>
 #include <sstream>
-#include <system_error>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -19,6 +16,7 @@
 #include "opticap/core/error.h"
 #include "opticap/io/atomic_file.h"
 #include "rodrigues.h"
+#include "toml_document.h"
 
 namespace opticap::io {
 namespace {
@@ -32,117 +30,17 @@ constexpr std::string_view kFormatName = "opticap-rig";
 // rounding of a file opticap wrote, far below any real edit.
 constexpr double kQuaternionAgreement = 1e-9;
 
-// `text` with control and non-ASCII bytes shown as '?', for one-line messages.
-std::string Printable(std::string_view text) {
-  std::string printable(text.substr(0, 80));
-  for (char& c : printable) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte < 0x20 || byte >= 0x7F) c = '?';
-  }
-  if (text.size() > 80) printable += "...";
-  return printable;
+// "[name] ", printable: how messages name a table. (Built by appending: GCC
+// 12 warns, wrongly, about "[" + std::string temporaries.)
+std::string TablePrefix(std::string_view table_name) {
+  std::string prefix = "[";
+  prefix += Printable(table_name);
+  prefix += "] ";
+  return prefix;
 }
-
-std::string TypeName(const toml::node& node) {
-  switch (node.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    default: return "nothing";
-  }
-}
-
-// The values of one table, each error naming the file, the table and the key.
-class TableReader {
- public:
-  TableReader(const std::filesystem::path& path, std::string table_name, const toml::table& table)
-      : path_(path), table_name_(std::move(table_name)), table_(table) {}
-
-  [[noreturn]] void Fail(std::string_view key, const std::string& problem) const {
-    throw core::FileError(path_, "[" + Printable(table_name_) + "] " + std::string(key) + ": " + problem);
-  }
-
-  const toml::node* Find(std::string_view key) const { return table_.get(key); }
-
-  const toml::node& Require(std::string_view key) const {
-    const toml::node* node = table_.get(key);
-    if (node == nullptr) Fail(key, "missing");
-    return *node;
-  }
-
-  std::string String(std::string_view key, const toml::node& node) const {
-    if (!node.is_string()) Fail(key, "expected a string, found " + TypeName(node));
-    return node.as_string()->get();
-  }
-
-  bool Boolean(std::string_view key, const toml::node& node) const {
-    if (!node.is_boolean()) Fail(key, "expected true or false, found " + TypeName(node));
-    return node.as_boolean()->get();
-  }
-
-  // An integer or a float, finite.
-  double Number(std::string_view key, const toml::node& node) const {
-    double value = 0.0;
-    if (node.is_integer()) {
-      value = static_cast<double>(node.as_integer()->get());
-    } else if (node.is_floating_point()) {
-      value = node.as_floating_point()->get();
-    } else {
-      Fail(key, "expected a number, found " + TypeName(node));
-    }
-    if (!std::isfinite(value)) Fail(key, "is not finite");
-    return value;
-  }
-
-  // A whole number, written as an integer or as a float with no fraction
-  // (Pose2Sim writes image sizes as floats).
-  std::int64_t WholeNumber(std::string_view key, const toml::node& node) const {
-    if (node.is_integer()) return node.as_integer()->get();
-    const double value = Number(key, node);
-    if (value != std::floor(value) || std::abs(value) > 9.0e15) Fail(key, "expected a whole number");
-    return static_cast<std::int64_t>(value);
-  }
-
-  // An array whose length is one of `lengths`.
-  const toml::array& Array(std::string_view key, const toml::node& node,
-                           std::initializer_list<std::size_t> lengths) const {
-    if (!node.is_array()) Fail(key, "expected an array, found " + TypeName(node));
-    const toml::array& array = *node.as_array();
-    if (std::find(lengths.begin(), lengths.end(), array.size()) == lengths.end()) {
-      std::string expected;
-      for (const std::size_t length : lengths) {
-        if (!expected.empty()) expected += length == *(lengths.end() - 1) ? " or " : ", ";
-        expected += std::to_string(length);
-      }
-      Fail(key, "expected " + expected + " values, found " + std::to_string(array.size()));
-    }
-    return array;
-  }
-
-  std::vector<double> Numbers(std::string_view key, const toml::node& node,
-                              std::initializer_list<std::size_t> lengths) const {
-    const toml::array& array = Array(key, node, lengths);
-    std::vector<double> values;
-    for (std::size_t i = 0; i < array.size(); ++i) {
-      values.push_back(Number(std::string(key) + "[" + std::to_string(i) + "]", array[i]));
-    }
-    return values;
-  }
-
- private:
-  const std::filesystem::path& path_;
-  std::string table_name_;
-  const toml::table& table_;
-};
 
 core::Camera ReadCamera(const std::filesystem::path& path, const std::string& table_name, const toml::table& table) {
-  const TableReader reader(path, table_name, table);
+  const TomlTableReader reader(path, TablePrefix(table_name), table);
   core::Camera camera;
 
   camera.name = reader.String("name", reader.Require("name"));
@@ -220,11 +118,11 @@ core::Camera ReadCamera(const std::filesystem::path& path, const std::string& ta
 }
 
 void ReadMetadata(const std::filesystem::path& path, const toml::node& node, core::Rig& rig) {
-  if (!node.is_table()) throw core::FileError(path, "metadata: expected a table, found " + TypeName(node));
-  const TableReader reader(path, "metadata", *node.as_table());
+  if (!node.is_table()) throw core::FileError(path, "metadata: expected a table, found " + TomlTypeName(node));
+  const TomlTableReader reader(path, "[metadata] ", *node.as_table());
   if (const toml::node* format = reader.Find("format")) {
     const std::string name = reader.String("format", *format);
-    if (name != kFormatName) reader.Fail("format", "'" + Printable(name) + "' is not " + std::string(kFormatName));
+    if (name != kFormatName) reader.Fail("format", SingleQuoted(name) + " is not " + std::string(kFormatName));
     const std::int64_t version = reader.WholeNumber("version", reader.Require("version"));
     if (version < 1) reader.Fail("version", "must be 1 or more");
     if (version > kFormatVersion) {
@@ -234,7 +132,7 @@ void ReadMetadata(const std::filesystem::path& path, const toml::node& node, cor
   }
   if (const toml::node* units = reader.Find("units")) {
     const std::string name = reader.String("units", *units);
-    if (name != "m") reader.Fail("units", "'" + Printable(name) + "' is not supported (translations are in metres, \"m\")");
+    if (name != "m") reader.Fail("units", SingleQuoted(name) + " is not supported (translations are in metres, \"m\")");
   }
   if (const toml::node* rate = reader.Find("frame_rate_hz")) {
     rig.frame_rate_hz = reader.Number("frame_rate_hz", *rate);
@@ -269,47 +167,11 @@ bool NaturalLess(std::string_view a, std::string_view b) {
   return a < b;  // equal but for leading zeros: any fixed order
 }
 
-toml::table ParseToml(std::string_view text, const std::filesystem::path& path) {
-#if TOML_EXCEPTIONS
-  try {
-    return toml::parse(text, path.string());
-  } catch (const toml::parse_error& error) {
-    std::string description(error.description());
-    std::replace(description.begin(), description.end(), '\n', ' ');
-    throw core::FileError(path, "TOML syntax error at line " + std::to_string(error.source().begin.line) +
-                                    ", column " + std::to_string(error.source().begin.column) + ": " +
-                                    Printable(description));
-  }
-#else
-  toml::parse_result result = toml::parse(text, path.string());
-  if (!result) {
-    const toml::parse_error& error = result.error();
-    std::string description(error.description());
-    throw core::FileError(path, "TOML syntax error at line " + std::to_string(error.source().begin.line) +
-                                    ", column " + std::to_string(error.source().begin.column) + ": " +
-                                    Printable(description));
-  }
-  return std::move(result).table();
-#endif
-}
-
-// Shortest text that reads back to the same double, always with a '.' or an
-// exponent so that TOML reads a float.
-std::string FormatDouble(double value) {
-  if (!std::isfinite(value)) throw core::Error("rig file: a value is not finite");
-  char buffer[64];
-  const auto [end, error] = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  if (error != std::errc()) throw core::Error("rig file: cannot format a number");
-  std::string text(buffer, end);
-  if (text.find_first_of(".e") == std::string::npos) text += ".0";
-  return text;
-}
-
 std::string FormatList(std::initializer_list<double> values) {
   std::string text = "[";
   for (const double value : values) {
     if (text.size() > 1) text += ", ";
-    text += FormatDouble(value);
+    text += FormatTomlFloat(value);
   }
   return text + "]";
 }
@@ -360,8 +222,8 @@ core::Rig ParseRigToml(std::string_view text, const std::filesystem::path& path)
       // A camera whose matrix went missing must not vanish from the rig.
       for (const char* key : {"distortions", "rotation", "translation", "size"}) {
         if (node.as_table()->contains(key)) {
-          throw core::FileError(path, "[" + Printable(name) +
-                                          "] matrix: missing (the table has the other keys of a camera)");
+          throw core::FileError(path,
+                                TablePrefix(name) + "matrix: missing (the table has the other keys of a camera)");
         }
       }
     }
@@ -374,8 +236,8 @@ core::Rig ParseRigToml(std::string_view text, const std::filesystem::path& path)
   for (const auto& [table_name, table] : camera_tables) {
     core::Camera camera = ReadCamera(path, table_name, *table);
     if (!names.insert(camera.name).second) {
-      throw core::FileError(path, "[" + Printable(table_name) + "] name: '" + Printable(camera.name) +
-                                      "' is the name of an earlier camera too");
+      throw core::FileError(path, TablePrefix(table_name) + "name: " + SingleQuoted(camera.name) +
+                                      " is the name of an earlier camera too");
     }
     camera.id = core::CameraId(static_cast<std::int32_t>(rig.cameras.size()));
     rig.cameras.push_back(std::move(camera));
@@ -385,23 +247,7 @@ core::Rig ParseRigToml(std::string_view text, const std::filesystem::path& path)
 }
 
 core::Rig ReadRigFile(const std::filesystem::path& path) {
-  std::error_code status;
-  const std::filesystem::file_status file = std::filesystem::status(path, status);
-  if (!std::filesystem::exists(file)) throw core::FileError(path, "no such file");
-  if (std::filesystem::is_directory(file)) throw core::FileError(path, "is a folder, not a rig file");
-  if (!std::filesystem::is_regular_file(file)) throw core::FileError(path, "is not a regular file");
-  const std::uintmax_t size = std::filesystem::file_size(path, status);
-  if (status) throw core::FileError(path, "cannot read its size: " + status.message());
-  if (size > kMaxRigFileBytes) {
-    throw core::FileError(path, "is " + std::to_string(size) + " bytes, more than a rig file can be (" +
-                                    std::to_string(kMaxRigFileBytes) + ")");
-  }
-  std::ifstream stream(path, std::ios::binary);
-  if (!stream) throw core::FileError(path, "cannot be opened");
-  std::string text(static_cast<std::size_t>(size), '\0');
-  stream.read(text.data(), static_cast<std::streamsize>(size));
-  if (static_cast<std::uintmax_t>(stream.gcount()) != size) throw core::FileError(path, "cannot be read");
-  return ParseRigToml(text, path);
+  return ParseRigToml(ReadTomlText(path, "rig file", kMaxRigFileBytes), path);
 }
 
 std::string FormatRigToml(const core::Rig& rig) {
@@ -433,12 +279,12 @@ std::string FormatRigToml(const core::Rig& rig) {
     out << "fisheye = false\n";
     out << "model = \"" << (rational ? "opencv8" : "opencv5") << "\"\n";
     out << "quaternion_wxyz = " << FormatList({q.w(), q.x(), q.y(), q.z()}) << "\n";
-    out << "time_offset_s = " << FormatDouble(camera.time_offset_s) << "\n";
+    out << "time_offset_s = " << FormatTomlFloat(camera.time_offset_s) << "\n";
   }
   out << "\n[metadata]\n";
   out << "format = \"" << kFormatName << "\"\n";
   out << "version = " << kFormatVersion << "\n";
-  out << "frame_rate_hz = " << FormatDouble(rig.frame_rate_hz) << "\n";
+  out << "frame_rate_hz = " << FormatTomlFloat(rig.frame_rate_hz) << "\n";
   out << "units = \"m\"\n";
   return out.str();
 }

@@ -12,6 +12,7 @@
 #include "background_noise.h"
 #include "opticap/core/error.h"
 #include "radiance_tile.h"
+#include "ray_reach.h"
 #include "undistortion_grid.h"
 
 namespace opticap::synthetic {
@@ -292,22 +293,6 @@ void DrawMarker(const core::Camera& camera, const MarkerDraw& draw, Undistortion
   }
 }
 
-// How far off the optical axis (in normalised undistorted coordinates) a
-// ray can be and still reach the image, with room to spare: 1.25 × the
-// largest over the image's border.
-double MaxReach(const core::Camera& camera) {
-  const double w = camera.image_size.width_px - 0.5;
-  const double h = camera.image_size.height_px - 0.5;
-  double reach = 0.0;
-  // Corners and edge midpoints, as fractions of the width and height.
-  constexpr double kBorder[8][2] = {{0, 0}, {1, 0}, {0, 1}, {1, 1}, {0.5, 0}, {0.5, 1}, {0, 0.5}, {1, 0.5}};
-  for (const auto& fraction : kBorder) {
-    const Eigen::Vector2d pixel(-0.5 + fraction[0] * (w + 0.5), -0.5 + fraction[1] * (h + 0.5));
-    reach = std::max(reach, camera.distortion.Remove(DistortedFromPixel(camera.intrinsics, pixel)).norm());
-  }
-  return 1.25 * reach + 0.05;
-}
-
 bool BoxesOverlap(const MarkerDraw& a, const MarkerDraw& b) {
   return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
 }
@@ -366,7 +351,7 @@ void RenderMarkerImage(const core::Camera& camera, std::span<const MarkerSphere>
   FillBackground(options.background_level, options.noise, options.noise_sigma, random, image);
 
   const PsfKernel kernel(options.psf_sigma_px, options.supersampling);
-  const double max_reach = MaxReach(camera);
+  const double max_reach = MaxRayReach(camera);
   std::vector<MarkerDraw> draws;
   draws.reserve(markers.size());
   for (std::size_t i = 0; i < markers.size(); ++i) {

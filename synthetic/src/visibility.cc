@@ -5,6 +5,7 @@
 #include <string>
 
 #include "opticap/core/error.h"
+#include "ray_reach.h"
 
 namespace opticap::synthetic {
 namespace {
@@ -133,20 +134,14 @@ std::vector<MarkerVisibility> ComputeVisibility(const core::Camera& camera, std:
   std::vector<MarkerVisibility> result(n, MarkerVisibility::kVisible);
   std::vector<SightLine> lines(n);
 
-  // How far off axis (normalised undistorted radius) a ray can be and still
-  // be trusted to project into the image: 1.25 × the largest over the
-  // image's border. Beyond it a distortion polynomial may fold back.
+  // Rays beyond this radius off axis (normalised, undistorted) are not
+  // trusted to project into the image.
+  const double reach = MaxRayReach(camera);
+  const double reach2 = reach * reach;
+  // The image's edges (pixel centres at integers) and the margin inside them.
+  const double m = options.image_margin_px;
   const double w = camera.image_size.width_px - 0.5;
   const double h = camera.image_size.height_px - 0.5;
-  double reach = 0.0;
-  // Corners and edge midpoints, as fractions of the width and height.
-  constexpr double kBorder[8][2] = {{0, 0}, {1, 0}, {0, 1}, {1, 1}, {0.5, 0}, {0.5, 1}, {0, 0.5}, {1, 0.5}};
-  for (const auto& fraction : kBorder) {
-    const Eigen::Vector2d pixel(-0.5 + fraction[0] * (w + 0.5), -0.5 + fraction[1] * (h + 0.5));
-    reach = std::max(reach, camera.RayInCamera(pixel).head<2>().norm());
-  }
-  const double reach2 = (1.25 * reach + 0.05) * (1.25 * reach + 0.05);
-  const double m = options.image_margin_px;
 
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d p_in_cam = camera.cam_from_world * markers[i].p_in_world;

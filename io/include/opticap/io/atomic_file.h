@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 #include <ostream>
+#include <string_view>
 
 namespace opticap::io {
 
@@ -28,6 +29,9 @@ class AtomicFileStream {
   // Throws core::FileError naming `path` when the folder is missing, `path`
   // is a folder, or the temporary file cannot be created.
   explicit AtomicFileStream(std::filesystem::path path);
+  // The same with the temporary file "<path><temporary_suffix>", for a
+  // format whose documentation names it (frame recordings: "<path>.tmp").
+  AtomicFileStream(std::filesystem::path path, std::string_view temporary_suffix);
   ~AtomicFileStream();
   AtomicFileStream(const AtomicFileStream&) = delete;
   AtomicFileStream& operator=(const AtomicFileStream&) = delete;

@@ -19,6 +19,7 @@
 
 #include "opticap/core/camera.h"
 #include "opticap/core/image.h"
+#include "opticap/io/atomic_file.h"
 
 namespace opticap::io {
 
@@ -59,7 +60,6 @@ class FrameRecordingWriter {
   // Throws core::FileError naming `path` when the header is invalid or the
   // temporary file cannot be created.
   FrameRecordingWriter(const std::filesystem::path& path, FrameRecordingHeader header);
-  ~FrameRecordingWriter();
   FrameRecordingWriter(const FrameRecordingWriter&) = delete;
   FrameRecordingWriter& operator=(const FrameRecordingWriter&) = delete;
 
@@ -77,9 +77,8 @@ class FrameRecordingWriter {
 
  private:
   std::filesystem::path path_;
-  std::filesystem::path temporary_path_;
   FrameRecordingHeader header_;
-  std::ofstream stream_;
+  AtomicFileStream file_;  // "<path>.tmp" until Close()
   std::vector<std::int64_t> last_frame_index_;
   std::vector<std::uint8_t> buffer_;
   std::int64_t record_count_ = 0;
