@@ -8,21 +8,33 @@
 // with fx = 1000 px and a realistic lens, sized to be 4–10 px across, as a
 // subject is seen by the cameras of a room-sized rig.
 //
+// BM_RenderWalkCameraFrame renders the default walk scene itself (8
+// cameras, 1280×1024 Mono8, 41 markers, noise, body and marker occlusion,
+// ghosts, the camera threshold; synthetic/scene.h): each iteration the next
+// (frame, camera) of the take, its markers' visibility, the image, its ghosts
+// and the threshold, as `opticap synth` does before writing a frame.
+//
 // usage: marker_render_bench [--benchmark_*]
 
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 #include "baseline_ratio.h"
 #include "opticap/core/camera.h"
 #include "opticap/core/image.h"
+#include "opticap/synthetic/ghosts.h"
 #include "opticap/synthetic/marker_imaging.h"
+#include "opticap/synthetic/procedural_motion.h"
+#include "opticap/synthetic/scene.h"
 #include "opticap/synthetic/seeded_random.h"
+#include "opticap/synthetic/subject_pose.h"
 #include "opticap/synthetic/visibility.h"
 
 namespace {
 
+namespace synthetic = opticap::synthetic;
 using opticap::synthetic::MarkerSphere;
 
 constexpr int kMarkers = 41;
@@ -52,6 +64,24 @@ std::vector<MarkerSphere> BenchMarkers(const opticap::core::Camera& camera) {
     markers.push_back(marker);
   }
   return markers;
+}
+
+// The walk posed at every frame, and its rig.
+struct WalkTake {
+  synthetic::Scene scene = synthetic::BuiltInScene("walk");
+  opticap::core::Rig rig = synthetic::SceneRig(scene);
+  std::vector<synthetic::PosedSubject> frames;
+
+  WalkTake() {
+    const synthetic::Subject subject = synthetic::MakeCmu41Subject(scene.subject);
+    const opticap::core::Motion motion = synthetic::MakeProceduralMotion(subject, scene.motion.procedural);
+    for (const opticap::core::Pose& pose : motion.frames) frames.push_back(synthetic::PoseSubject(subject, pose));
+  }
+};
+
+const WalkTake& Take() {
+  static const WalkTake take;
+  return take;
 }
 
 // Baseline: every byte of the image written once.
@@ -131,18 +161,54 @@ void BM_ComputeVisibility8Cameras(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());  // frames of 8 cameras
 }
 
+void BM_RenderWalkCameraFrame(benchmark::State& state) {
+  const WalkTake& take = Take();
+  const synthetic::Scene& scene = take.scene;
+  const int cameras = static_cast<int>(take.rig.cameras.size());
+  const int frames = static_cast<int>(take.frames.size());
+  synthetic::SeededRandom random(scene.seed);
+  opticap::core::Image image;
+  std::vector<synthetic::MarkerSphere> spheres;
+  std::int64_t index = 0;
+  for (auto _ : state) {
+    const int camera_index = static_cast<int>(index % cameras);
+    const int frame = static_cast<int>((index / cameras) % frames);
+    ++index;
+    const opticap::core::Camera& camera = take.rig.cameras[static_cast<std::size_t>(camera_index)];
+    const synthetic::PosedSubject& posed = take.frames[static_cast<std::size_t>(frame)];
+    spheres.clear();
+    for (const Eigen::Vector3d& p_in_world : posed.markers_in_world) {
+      spheres.push_back({p_in_world, 0.5 * scene.marker_diameter_m, 1.0});
+    }
+    const std::vector<synthetic::MarkerVisibility> visibility =
+        synthetic::ComputeVisibility(camera, spheres, posed.capsules_in_world, scene.visibility);
+    std::unique_ptr<bool[]> visible(new bool[spheres.size()]);
+    for (std::size_t i = 0; i < spheres.size(); ++i) visible[i] = visibility[i] == synthetic::MarkerVisibility::kVisible;
+    synthetic::RenderMarkerImage(camera, spheres, std::span<const bool>(visible.get(), spheres.size()), scene.imaging,
+                                 random, image);
+    const auto ghosts = synthetic::GhostSpotsAt(scene.ghosts, camera_index, camera.image_size, frame, scene.seed);
+    synthetic::DrawSpots(ghosts, scene.imaging, image);
+    synthetic::ApplyCameraThreshold(scene.imaging, image);
+    benchmark::DoNotOptimize(image.Bytes().data());
+  }
+  state.SetItemsProcessed(state.iterations());  // camera-frames
+}
+
 BENCHMARK(BM_Memset)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RenderMarkerImage)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RenderWalkCameraFrame)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RenderBackgroundOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ComputeVisibility8Cameras)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  Take();  // the walk posed before timing
   opticap::bench::BaselineRatioReporter reporter;
   // The goal is absolute (items_per_second = camera-frames/s >= 200); the
   // ratio says what the machine was doing meanwhile.
   reporter.AddRatio("BM_RenderMarkerImage", "BM_Memset");
+  reporter.AddRatio("BM_RenderWalkCameraFrame", "BM_Memset");
   reporter.AddRatio("BM_RenderBackgroundOnly", "BM_Memset");
   return opticap::bench::RunWithRatios(argc, argv, reporter);
 }

@@ -216,6 +216,9 @@ TEST(BoardRenderingTest, FrontalBoardWithoutDistortionIsDetectedExactly) {
   const CornerErrors errors = RenderAndDetect(camera, board, BoardFacingCamera(board, 1.0, 0.0, 0.1), 1);
   Report("frontal, no distortion", errors);
   ExpectAprilTagAccuracy(errors);
+  // A frontal board (rolled a little, as a hand holds it, so that its edges
+  // do not all share one sub-pixel phase): every corner within 0.1 px.
+  EXPECT_LT(errors.max_px, 0.1);
 }
 
 TEST(BoardRenderingTest, FrontalBoardWithDistortionIsDetectedExactly) {

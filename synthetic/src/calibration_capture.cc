@@ -196,8 +196,7 @@ core::MarkerTrajectories StaticTrajectories(const LFrame& lframe, int frame_coun
 
 CaptureReport SynthesizeCalibrationCapture(const Scene& scene, const CaptureOptions& options, int threads) {
   const CalibrationSceneOptions& calibration = scene.calibration;
-  const core::Rig rig = GenerateRig(scene.rig, scene.seed);
-  CheckRigSeesVolume(rig, scene.rig.volume);
+  const core::Rig rig = SceneRig(scene);
 
   CaptureReport report;
   report.camera_count = static_cast<int>(rig.cameras.size());

@@ -237,13 +237,15 @@ CaptureReport SynthesizeCapture(const Scene& scene_in, const CaptureOptions& opt
       break;
   }
   // The cameras run at the take's rate (a replay's or a BVH file's own).
-  RigOptions rig_options = scene.rig;
-  rig_options.frame_rate_hz = take.sequence.rate_hz;
-  scene.rig.frame_rate_hz = take.sequence.rate_hz;
-  const core::Rig rig = GenerateRig(rig_options, scene.seed);
-  CheckRigSeesVolume(rig, rig_options.volume);
-
   CaptureReport report;
+  scene.rig.frame_rate_hz = take.sequence.rate_hz;
+  core::Rig rig = SceneRig(scene);
+  if (rig.frame_rate_hz != take.sequence.rate_hz) {
+    report.warnings.push_back(scene.rig_file.string() + " says " + std::to_string(rig.frame_rate_hz) +
+                              " Hz; the cameras run at the take's " + std::to_string(take.sequence.rate_hz) + " Hz");
+    rig.frame_rate_hz = take.sequence.rate_hz;
+  }
+
   report.camera_count = static_cast<int>(rig.cameras.size());
   report.frame_count = take.sequence.frame_count;
   report.marker_count = static_cast<int>(take.sequence.marker_names.size());

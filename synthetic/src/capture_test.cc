@@ -12,7 +12,10 @@
 #include "opticap/io/c3d_trajectories.h"
 #include "opticap/io/c3d_writer.h"
 #include "opticap/io/rig_file.h"
+#include "opticap/synthetic/procedural_motion.h"
+#include "opticap/synthetic/rig_generator.h"
 #include "opticap/synthetic/scene_file.h"
+#include "opticap/synthetic/subject_pose.h"
 
 namespace opticap::synthetic {
 namespace {
@@ -191,6 +194,78 @@ TEST(SynthesizeCapture, SceneFileReproducesTheCapture) {
   SynthesizeCapture(reread, options);
   for (const char* file : {"rig.toml", "scene.toml", "truth.c3d", "truth_2d.csv", "truth_blobs.csv"}) {
     EXPECT_EQ(FileText(first / file), FileText(second / file)) << file;
+  }
+}
+
+TEST(SynthesizeCapture, TimeOffsetsSampleTheMotionAtEachCamerasExposure) {
+  const fs::path folder = FreshFolder("offsets");
+  Scene scene = SmallWalk();
+  scene.rig.max_time_offset_s = 0.004;
+  CaptureOptions options;
+  options.out_dir = folder;
+  options.frame_count = 3;
+  options.frames = FrameOutput::kNone;
+  SynthesizeCapture(scene, options);
+  const core::Rig rig = io::ReadRigFile(folder / "rig.toml");
+  int offset_cameras = 0;
+  for (const core::Camera& camera : rig.cameras) offset_cameras += camera.time_offset_s != 0.0;
+  EXPECT_EQ(offset_cameras, 4);
+
+  const Subject subject = MakeCmu41Subject(scene.subject);
+  ProceduralMotionOptions motion = scene.motion.procedural;
+  motion.frame_count = 3;
+  motion.rate_hz = rig.frame_rate_hz;
+  const core::MarkerTrajectories nominal = io::TrajectoriesFromC3d(io::ReadC3d(folder / "truth.c3d"));
+  double largest_shift_px = 0.0;
+  for (const auto& row : CsvRows(folder / "truth_2d.csv")) {
+    const core::Camera& camera = *rig.Find(row[0]);
+    const int frame = std::stoi(row[1]);
+    const int marker = subject.marker_set.Find(row[2]);
+    ASSERT_GE(marker, 0);
+    const double time_s = frame / rig.frame_rate_hz + camera.time_offset_s;
+    const PosedSubject posed = PoseSubject(subject, ProceduralPoseAt(subject, motion, time_s));
+    const Eigen::Vector2d uv = *camera.ProjectToPixel(posed.markers_in_world[static_cast<std::size_t>(marker)]);
+    EXPECT_NEAR(std::stod(row[3]), uv.x(), 1e-9);
+    EXPECT_NEAR(std::stod(row[4]), uv.y(), 1e-9);
+    // truth.c3d holds the markers at the nominal frame times.
+    const Eigen::Vector2d at_frame = *camera.ProjectToPixel(nominal.At(frame, nominal.FindMarker(row[2])).p_in_world);
+    largest_shift_px = std::max(largest_shift_px, (at_frame - uv).norm());
+  }
+  // Up to 4 ms of walking (hands and feet near 2 m/s) seen at 640 px: a
+  // shift far above the 1e-9 px agreement.
+  EXPECT_GT(largest_shift_px, 0.1);
+}
+
+TEST(SynthesizeCapture, ExplicitRigFileIsUsedAndChecked) {
+  const fs::path folder = FreshFolder("rig_file");
+  RigOptions rig_options;
+  rig_options.camera_count = 3;
+  rig_options.image_size = {640, 512};
+  core::Rig rig = GenerateRig(rig_options, 9);
+  io::WriteRigFile(rig, folder / "given.toml");
+  Scene scene = SmallWalk();
+  scene.rig_file = folder / "given.toml";
+  CaptureOptions options;
+  options.out_dir = folder / "out";
+  options.frame_count = 2;
+  options.frames = FrameOutput::kNone;
+  const CaptureReport report = SynthesizeCapture(scene, options);
+  EXPECT_EQ(report.camera_count, 3);
+  EXPECT_EQ(FileText(folder / "out" / "rig.toml"), FileText(folder / "given.toml"));
+
+  // A camera turned away from the volume.
+  rig.cameras[1].cam_from_world =
+      core::Rigid3{Eigen::Quaterniond(Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitY())),
+                   Eigen::Vector3d::Zero()} *
+      rig.cameras[1].cam_from_world;
+  io::WriteRigFile(rig, folder / "away.toml");
+  scene.rig_file = folder / "away.toml";
+  try {
+    SynthesizeCapture(scene, options);
+    FAIL() << "expected an error";
+  } catch (const core::FileError& error) {
+    EXPECT_NE(std::string(error.what()).find("away.toml"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find(rig.cameras[1].name), std::string::npos) << error.what();
   }
 }
 

@@ -102,8 +102,8 @@ TEST(RigGenerator, NamesIdsRateAndValueRanges) {
 
     // Mounted on the ring (within the jitter), above the volume, in its azimuth slot.
     const Eigen::Vector3d centre = camera.CentreInWorld();
-    EXPECT_NEAR(centre.head<2>().norm(), 5.5, 0.15 * std::sqrt(2.0) + 1e-9);
-    EXPECT_NEAR(centre.z(), 3.5, 0.15 + 1e-9);
+    EXPECT_NEAR(centre.head<2>().norm(), options.mount_distance_m, 0.15 * std::sqrt(2.0) + 1e-9);
+    EXPECT_NEAR(centre.z(), options.mount_height_m, 0.15 + 1e-9);
     const double azimuth = std::atan2(centre.y(), centre.x());
     EXPECT_NEAR(std::remainder(azimuth - 2.0 * M_PI * i / 8.0, 2.0 * M_PI), 0.0, 0.05);
 
@@ -134,24 +134,56 @@ TEST(RigGenerator, SynchronisedByDefaultAndUndistortedOnRequest) {
 // The whole volume, not just its centre: every point of a 9 x 9 x 9 grid
 // through it (corners and faces included) lands inside every camera's image,
 // with a margin, for many seeds and for small and large rigs.
-TEST(RigGenerator, EveryCameraSeesTheWholeVolume) {
-  double smallest_margin = std::numeric_limits<double>::infinity();
-  for (const int camera_count : {4, 8, 32}) {
+// How many cameras see a point inside their image, at least `margin_px`
+// from its border.
+int CamerasSeeing(const core::Rig& rig, const Eigen::Vector3d& p_in_world, double margin_px) {
+  int count = 0;
+  for (const core::Camera& camera : rig.cameras) {
+    if (SmallestBorderMargin(camera, {p_in_world}) >= margin_px) ++count;
+  }
+  return count;
+}
+
+TEST(RigGenerator, EveryPointOfTheVolumeIsSeenBySeveralCameras) {
+  for (const int camera_count : {8, 32}) {
+    int fewest = camera_count;
     for (std::uint64_t seed = 0; seed < 25; ++seed) {
       RigOptions options;
       options.camera_count = camera_count;
       const core::Rig rig = GenerateRig(options, seed);
       ASSERT_EQ(rig.cameras.size(), static_cast<std::size_t>(camera_count));
-      const std::vector<Eigen::Vector3d> grid = VolumeGrid(options.volume, 9);
+      for (const Eigen::Vector3d& point : VolumeGrid(options.volume, 9)) {
+        fewest = std::min(fewest, CamerasSeeing(rig, point, 5.0));
+      }
+      // And each camera has the volume centre well inside its image.
       for (const core::Camera& camera : rig.cameras) {
-        const double margin = SmallestBorderMargin(camera, grid);
-        EXPECT_GT(margin, 20.0) << camera.name << " of " << camera_count << ", seed " << seed;
-        smallest_margin = std::min(smallest_margin, margin);
+        EXPECT_GT(SmallestBorderMargin(camera, {options.volume.Centre()}), 200.0) << camera.name;
       }
       EXPECT_NO_THROW(CheckRigSeesVolume(rig, options.volume));
     }
+    EXPECT_GE(fewest, camera_count == 8 ? 3 : 12) << camera_count << " cameras";
+    RecordProperty("fewest_cameras_seeing_a_point_of_" + std::to_string(camera_count), std::to_string(fewest));
   }
-  RecordProperty("smallest_border_margin_px", std::to_string(smallest_margin));
+}
+
+// A 14 mm marker in the default rig: 2–10 px across, as on a real rig.
+TEST(RigGenerator, MarkersHaveARealisticSizeInTheImages) {
+  const RigOptions options;
+  const core::Rig rig = GenerateRig(options, 1);
+  double smallest = 1e9, largest = 0.0;
+  for (const core::Camera& camera : rig.cameras) {
+    for (const Eigen::Vector3d& point : VolumeGrid(options.volume, 9)) {
+      if (SmallestBorderMargin(camera, {point}) < 0.0) continue;
+      const double distance_m = (camera.cam_from_world * point).z();
+      const double diameter_px = camera.intrinsics.fx_px * 0.014 / distance_m;
+      smallest = std::min(smallest, diameter_px);
+      largest = std::max(largest, diameter_px);
+    }
+  }
+  EXPECT_GT(smallest, 2.0);
+  EXPECT_LT(largest, 10.0);
+  RecordProperty("marker_diameter_px", std::to_string(smallest) + " to " + std::to_string(largest));
+  EXPECT_GT(largest, 5.0);
 }
 
 // Every pixel, out to the image corners, has one ray: removing the

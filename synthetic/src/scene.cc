@@ -4,6 +4,7 @@
 #include <string>
 
 #include "opticap/core/error.h"
+#include "opticap/io/rig_file.h"
 
 namespace opticap::synthetic {
 namespace {
@@ -85,6 +86,25 @@ void Scene::Check() const {
       }
       break;
   }
+}
+
+core::Rig SceneRig(const Scene& scene) {
+  if (scene.rig_file.empty()) {
+    const core::Rig rig = GenerateRig(scene.rig, scene.seed);
+    CheckRigSeesVolume(rig, scene.rig.volume);
+    return rig;
+  }
+  core::Rig rig = io::ReadRigFile(scene.rig_file);
+  if (rig.cameras.empty()) throw core::FileError(scene.rig_file, "holds no cameras");
+  if (!(rig.frame_rate_hz > 0.0)) rig.frame_rate_hz = scene.rig.frame_rate_hz;
+  try {
+    CheckRigSeesVolume(rig, scene.rig.volume);
+  } catch (const core::FileError&) {
+    throw;
+  } catch (const core::Error& error) {
+    throw core::FileError(scene.rig_file, error.what());
+  }
+  return rig;
 }
 
 std::vector<std::string_view> BuiltInSceneNames() {

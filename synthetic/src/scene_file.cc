@@ -51,7 +51,8 @@ void DescribeMotion(Visitor& v, SceneMotion& motion) {
 }
 
 template <class Visitor>
-void DescribeRig(Visitor& v, RigOptions& rig) {
+void DescribeRig(Visitor& v, RigOptions& rig, std::filesystem::path& rig_file) {
+  v("file", rig_file);
   v("camera_count", rig.camera_count);
   v("volume_m", rig.volume.size_m);
   v("image_size", rig.image_size);
@@ -162,7 +163,7 @@ void DescribeTables(Visitor& v, Scene& scene, std::string& base) {
   v.Table("scene", [&](auto& t) { DescribeScene(t, scene, base); });
   v.Table("subject", [&](auto& t) { DescribeSubject(t, scene.subject); });
   v.Table("motion", [&](auto& t) { DescribeMotion(t, scene.motion); });
-  v.Table("rig", [&](auto& t) { DescribeRig(t, scene.rig); });
+  v.Table("rig", [&](auto& t) { DescribeRig(t, scene.rig, scene.rig_file); });
   v.Table("imaging", [&](auto& t) { DescribeImaging(t, scene.imaging); });
   v.Table("visibility", [&](auto& t) { DescribeVisibility(t, scene.visibility); });
   v.Table("ghosts", [&](auto& t) { DescribeGhosts(t, scene.ghosts); });
@@ -494,6 +495,8 @@ Scene ParseSceneToml(std::string_view text, const fs::path& display_path) {
   SceneReader reader(root, display_path);
   DescribeTables(reader, scene, base);
   reader.RejectUnknownTables();
+  // A file that does not name its scene names it.
+  if (!root.at_path("scene.name").node()) scene.name = display_path.stem().string();
   try {
     scene.Check();
   } catch (const core::FileError&) {

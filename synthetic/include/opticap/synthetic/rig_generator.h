@@ -18,18 +18,18 @@ struct RigOptions {
   core::ImageSize image_size{1280, 1024};
 
   // Horizontal field of view of the undistorted pinhole, fx = (w/2) / tan(fov/2).
-  // With the default mount (5.5 m out, 3.5 m up) and ±0.15 m of placement
-  // jitter, the corners of the default volume need 76° across a 1280 x 1024
-  // image (the limiting direction being the image's short side); 82° leaves
-  // 40 px or more between every corner of the volume and the image border,
-  // after principal point and focal length jitter. fx ≈ 736 px: a 4.4 mm lens
-  // on a sensor with 6 µm pixels.
-  double horizontal_fov_deg = 82.0;
+  // 56° across 1280 px (fx ≈ 1204 px) is the standard lens of 1.3-megapixel
+  // mocap cameras. From the default mount (4.5 m out, 3 m up) a camera sees
+  // the volume's centre and far half, not the corners nearest to it, as in
+  // a real rig: every point of the default volume is seen by at least 3 of
+  // the 8 cameras (14 of 32), and a 14 mm marker is 2–9.5 px across
+  // (3.5 px at the centre).
+  double horizontal_fov_deg = 56.0;
   // Horizontal distance of each camera's mount point from the volume centre.
-  double mount_distance_m = 5.5;
+  double mount_distance_m = 4.5;
   // Height of the mount points above the floor (cameras look down at the
   // volume centre, 1.25 m up for the default volume).
-  double mount_height_m = 3.5;
+  double mount_height_m = 3.0;
 
   double principal_point_offset_px = 12.0;  // max |cx - w/2|, |cy - h/2|, drawn per camera
   // fx = f (1 + u), u uniform in [-focal_jitter, focal_jitter], where f

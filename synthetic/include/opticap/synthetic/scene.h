@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "opticap/core/calibration_board.h"
+#include "opticap/core/rig.h"
 #include "opticap/synthetic/board_poses.h"
 #include "opticap/synthetic/board_rendering.h"
 #include "opticap/synthetic/ghosts.h"
@@ -63,6 +64,9 @@ struct Scene {
   SubjectOptions subject;
   SceneMotion motion;
   RigOptions rig;
+  // A rig given explicitly (io/rig_file.h) instead of one generated from
+  // `rig` and the seed; `rig.volume` still says where the cameras must look.
+  std::filesystem::path rig_file;
   ImagingOptions imaging;
   double marker_diameter_m = 0.014;
   VisibilityOptions visibility;
@@ -74,6 +78,11 @@ struct Scene {
 
   void Check() const;  // throws core::Error
 };
+
+// The scene's rig: read from rig_file, or generated from the rig options and
+// the seed; checked to see the capture volume (CheckRigSeesVolume). Throws
+// core::Error / core::FileError.
+core::Rig SceneRig(const Scene& scene);
 
 // The built-in scenes: "walk" (the default), "rom", "jog", "jump", "tpose",
 // "calibration". Throws core::Error for any other name, listing them.
