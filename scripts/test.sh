@@ -37,5 +37,6 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 echo "== fuzz targets (clang, libFuzzer)"
 CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOPTICAP_FUZZ=ON \
   -DOPTICAP_SANITIZE=ON -DOPTICAP_BUILD_TESTS=ON -DOPTICAP_BUILD_BENCH=OFF >/dev/null
-cmake --build build-fuzz -j"$jobs" --target c3d_reader_fuzz bvh_reader_fuzz rig_file_fuzz frame_recording_fuzz
+cmake --build build-fuzz -j"$jobs" --target c3d_reader_fuzz bvh_reader_fuzz rig_file_fuzz frame_recording_fuzz \
+  scene_file_fuzz
 ctest --test-dir build-fuzz --output-on-failure -L fuzz --timeout 900

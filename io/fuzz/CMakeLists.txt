@@ -16,29 +16,39 @@ target_compile_options(opticap_core PRIVATE -fsanitize=fuzzer-no-link)
 set(OPTICAP_FUZZ_ARGS -runs=20000 -max_len=65536 -max_total_time=60 -timeout=10
     -rss_limit_mb=2048 -malloc_limit_mb=1024)
 
-# opticap_add_fuzzer(<name> [SEED_SCRIPT <script.cmake>] [SEED_DIR <dir>] [DICT <file>])
+# opticap_add_fuzzer(<name> [SEED_SCRIPT <script.cmake>] [SEED_DIR <dir>] [DICT <file>]
+#                    [FOLDER <test prefix>] [DEPS <targets>...])
 #   SEED_SCRIPT  run with cmake -P -DSEED_DIR=... -DDATA_DIR=<shared data> to
 #                fill the seed folder (e.g. from OPTICAP_SHARED_DATA_DIR)
 #   SEED_DIR     a folder of seeds kept in the source tree
 #   DICT         a libFuzzer dictionary
+#   FOLDER       the CTest name prefix (default io); DEPS what it links
+#                (default opticap::io)
 function(opticap_add_fuzzer name)
-  cmake_parse_arguments(ARG "" "SEED_SCRIPT;SEED_DIR;DICT" "" ${ARGN})
+  cmake_parse_arguments(ARG "" "SEED_SCRIPT;SEED_DIR;DICT;FOLDER" "DEPS" ${ARGN})
+  if(NOT ARG_FOLDER)
+    set(ARG_FOLDER io)
+  endif()
+  if(NOT ARG_DEPS)
+    set(ARG_DEPS opticap::io)
+  endif()
   add_executable(${name} ${name}.cc)
-  target_link_libraries(${name} PRIVATE opticap::io)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/io/fuzz)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 
   set(seeds ${CMAKE_CURRENT_BINARY_DIR}/${name}_seeds)
   set(corpus ${CMAKE_CURRENT_BINARY_DIR}/${name}_corpus)
   if(ARG_SEED_SCRIPT)
-    add_test(NAME io/${name}_seeds
+    add_test(NAME ${ARG_FOLDER}/${name}_seeds
       COMMAND ${CMAKE_COMMAND} -DSEED_DIR=${seeds} -DCORPUS_DIR=${corpus}
               -DDATA_DIR=${OPTICAP_SHARED_DATA_DIR}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/${ARG_SEED_SCRIPT})
   else()
-    add_test(NAME io/${name}_seeds COMMAND ${CMAKE_COMMAND} -E make_directory ${seeds} ${corpus})
+    add_test(NAME ${ARG_FOLDER}/${name}_seeds COMMAND ${CMAKE_COMMAND} -E make_directory ${seeds} ${corpus})
   endif()
-  set_tests_properties(io/${name}_seeds PROPERTIES FIXTURES_SETUP ${name}_seeds LABELS "io;fuzz")
+  set_tests_properties(${ARG_FOLDER}/${name}_seeds PROPERTIES FIXTURES_SETUP ${name}_seeds LABELS "${ARG_FOLDER};fuzz")
 
   set(args ${OPTICAP_FUZZ_ARGS})
   if(ARG_DICT)
@@ -48,9 +58,9 @@ function(opticap_add_fuzzer name)
   if(ARG_SEED_DIR)
     list(APPEND folders ${CMAKE_CURRENT_SOURCE_DIR}/${ARG_SEED_DIR})
   endif()
-  add_test(NAME io/${name} COMMAND $<TARGET_FILE:${name}> ${args} ${folders})
-  set_tests_properties(io/${name} PROPERTIES
-    FIXTURES_REQUIRED ${name}_seeds TIMEOUT 180 LABELS "io;fuzz")
+  add_test(NAME ${ARG_FOLDER}/${name} COMMAND $<TARGET_FILE:${name}> ${args} ${folders})
+  set_tests_properties(${ARG_FOLDER}/${name} PROPERTIES
+    FIXTURES_REQUIRED ${name}_seeds TIMEOUT 180 LABELS "${ARG_FOLDER};fuzz")
 endfunction()
 
 opticap_add_fuzzer(c3d_reader_fuzz SEED_SCRIPT make_c3d_seed_corpus.cmake)
