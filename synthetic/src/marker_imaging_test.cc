@@ -170,7 +170,7 @@ TEST(MarkerImaging, PerspectiveBiasMatchesFormula) {
     EXPECT_NEAR(measured.x(), expected.x() * camera.intrinsics.fx_px, 1e-7);
     EXPECT_NEAR(measured.y(), expected.y() * camera.intrinsics.fy_px, 1e-7);
   }
-  // The figures docs/synthetic-imaging.md quotes: the bias in the image
+  // The figures docs/synthetic.md quotes: the bias in the image
   // corners for markers 2 m away.
   for (const bool distorted : {false, true}) {
     const core::Camera c = TestCamera(distorted);

@@ -1,7 +1,7 @@
 #pragma once
 // A printed calibration board: an AprilGrid (a grid of AprilTags, as Kalibr
 // prints them) or a chessboard. The description is shared by the synthetic
-// renderer, the detector and the calibration; docs/synthetic-calibration.md
+// renderer, the detector and the calibration; docs/synthetic.md
 // shows the layout.
 //
 // Board frame (right-handed, metres), seen from the printed side:

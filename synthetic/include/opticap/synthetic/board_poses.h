@@ -2,7 +2,7 @@
 // Where a calibration board is held for a rig's calibration, and which
 // cameras see it whole.
 //
-// Two kinds of views (docs/synthetic-calibration.md):
+// Two kinds of views (docs/synthetic.md):
 // - intrinsics views, views_per_camera for each camera: the board held up
 //   in front of that camera, filling a good part of its image, at varied
 //   distances, tilted up to max_tilt_deg and turned up to max_roll_deg, its

@@ -2,7 +2,7 @@
 // Images of a calibration board (AprilGrid or chessboard) as a camera of the
 // rig sees it, lens distortion included, and the exact pixels of its corners.
 //
-// Rendering model (docs/synthetic-calibration.md): a pixel is the exact mean
+// Rendering model (docs/synthetic.md): a pixel is the exact mean
 // of the printed pattern over its square (a box filter). The exact
 // undistorted rays through the pixel's four corners meet the board plane in a
 // convex patch (its sides taken as straight: the lens bends them by less than

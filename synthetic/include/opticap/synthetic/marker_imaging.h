@@ -1,7 +1,7 @@
 #pragma once
 // Images of retro-reflective marker spheres as an infrared mocap camera sees
 // them, with exact ground truth for their centres. See
-// docs/synthetic-imaging.md for the model and its measured accuracy.
+// docs/synthetic.md for the model and its measured accuracy.
 //
 // A sphere of radius r at distance d from the camera centre is seen as the
 // cone of rays within asin(r / d) of the direction to its centre. Its image
@@ -57,7 +57,7 @@ struct ImagingOptions {
   // saturates and a hot marker's centroid stays unbiased. With true, whole
   // pixels are clipped after integration, as in a sensor whose pixels have
   // no structure: the sharp edge this leaves pulls hot markers' centroids
-  // towards pixel centres by up to 0.08 px (docs/synthetic-imaging.md).
+  // towards pixel centres by up to 0.08 px (docs/synthetic.md).
   bool clip_whole_pixels = false;
   // Subsamples per pixel along each axis. Each subsample is an area sample
   // (the fraction of its own cell inside the sphere's image, from the signed
