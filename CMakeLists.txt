@@ -43,6 +43,8 @@ set(OPTICAP_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(synthetic)
+add_subdirectory(detect)
+add_subdirectory(triangulate)
 add_subdirectory(cli)
 if(OPTICAP_BUILD_TESTS)
   add_subdirectory(tests)

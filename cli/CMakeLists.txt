@@ -6,11 +6,19 @@ add_executable(opticap
   c3d_info.cc
   bvh_info.cc
   rig_info.cc
+  body_template_info.cc
+  board_info.cc
+  scene_info.cc
+  recording_info.cc
   frame_recording_info.cc
   convert_command.cc
   synth_command.cc
+  detect_command.cc
+  observation_recording_info.cc
+  reconstruct_command.cc
 )
-target_link_libraries(opticap PRIVATE opticap::io opticap::synthetic nlohmann_json::nlohmann_json)
+target_link_libraries(opticap PRIVATE opticap::io opticap::synthetic opticap::detect opticap::triangulate nlohmann_json::nlohmann_json
+  tomlplusplus::tomlplusplus)
 
 # A small take written by opticap's own C3D writer, for the README's main job.
 add_executable(opticap_sample_take sample_take_main.cc)

@@ -12,5 +12,7 @@ using CommandHandler = int (*)(const std::vector<std::string>& args);
 int RunInfo(const std::vector<std::string>& args);
 int RunConvert(const std::vector<std::string>& args);
 int RunSynth(const std::vector<std::string>& args);
+int RunDetect(const std::vector<std::string>& args);
+int RunReconstruct(const std::vector<std::string>& args);
 
 }  // namespace opticap::cli

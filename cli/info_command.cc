@@ -16,10 +16,14 @@ int RunInfo(const std::vector<std::string>& args) {
     case FileKind::kC3d: PrintC3dInfo(path, json); return 0;
     case FileKind::kBvh: PrintBvhInfo(path, json); return 0;
     case FileKind::kRig: PrintRigInfo(path, json); return 0;
+    case FileKind::kBodyTemplate: PrintBodyTemplateInfo(path, json); return 0;
+    case FileKind::kBoard: PrintBoardInfo(path, json); return 0;
+    case FileKind::kScene: PrintSceneInfo(path, json); return 0;
     case FileKind::kFrameRecording: PrintFrameRecordingInfo(path, json); return 0;
+    case FileKind::kObservationRecording: PrintObservationRecordingInfo(path, json); return 0;
     default: break;
   }
-  throw core::FileError(path, "unknown file type (expected .c3d, .bvh, .toml or .ocfr)");
+  throw core::FileError(path, "unknown file type (expected .c3d, .bvh, .toml, .ocfr or .ocob)");
 }
 
 }  // namespace opticap::cli

@@ -24,12 +24,17 @@ struct Command {
 };
 
 constexpr Command kCommands[] = {
-    {"info", opticap::cli::RunInfo, "info FILE [--json]           summary of a .c3d, .bvh, rig (.toml) or recording (.ocfr)"},
+    {"info", opticap::cli::RunInfo, "info FILE [--json]           summary of a .c3d, .bvh, rig (.toml) or recording (.ocfr, .ocob)"},
     {"convert", opticap::cli::RunConvert,
      "convert IN OUT [options]     c3d→csv|trc|c3d, bvh→csv|bvh (see --help)"},
     {"synth", opticap::cli::RunSynth,
      "synth [--scene NAME|FILE] --out DIR [--seed N] [--frames N]\n"
      "                               rendered capture with exact ground truth (see --help)"},
+    {"detect", opticap::cli::RunDetect,
+     "detect INPUT --out OBS.ocob  2D marker centroids of a capture folder or .ocfr (see --help)"},
+    {"reconstruct", opticap::cli::RunReconstruct,
+     "reconstruct --rig RIG --obs OBS --out TAKE.c3d [--markerset NAME|FILE] [--fill-gaps N]\n"
+     "                               labelled 3D trajectories from 2D observations (see --help)"},
 };
 
 void PrintUsage(std::FILE* stream) {

@@ -1,7 +1,9 @@
 opticap_add_library(core
   SOURCES
+    src/body_template.cc
     src/calibration_board.cc
     src/camera.cc
+    src/cmu41_template.cc
     src/error.cc
     src/euler.cc
     src/forward_kinematics.cc
@@ -14,6 +16,7 @@ opticap_add_library(core
   PUBLIC_DEPS Eigen3::Eigen
 )
 
+opticap_add_test(core body_template_test SOURCES src/body_template_test.cc DEPS opticap::core)
 opticap_add_test(core calibration_board_test SOURCES src/calibration_board_test.cc DEPS opticap::core)
 opticap_add_test(core camera_test SOURCES src/camera_test.cc DEPS opticap::core)
 opticap_add_test(core euler_test SOURCES src/euler_test.cc DEPS opticap::core)

@@ -15,6 +15,7 @@ opticap_add_library(io
     src/c3d_stream.cc
     src/c3d_trajectories.cc
     src/c3d_writer.cc
+    src/csv_text.cc
     src/marker_csv.cc
     src/trc_writer.cc
     src/atomic_file.cc
@@ -27,13 +28,17 @@ opticap_add_library(io
     src/bvh_up_axis.cc
     src/bvh_writer.cc
     src/board_file.cc
+    src/body_template_file.cc
     src/rig_file.cc
     src/toml_document.cc
     src/rodrigues.cc
     src/image_file.cc
     src/crc32.cc
     src/frame_payload_codec.cc
+    src/record_file.cc
     src/frame_recording.cc
+    src/observation_recording.cc
+    src/observation_frames.cc
   PUBLIC_DEPS opticap::core
   PRIVATE_DEPS tomlplusplus::tomlplusplus opencv_core opencv_imgcodecs
 )
@@ -85,6 +90,11 @@ opticap_add_test(io bvh_reference_test SOURCES src/bvh_reference_test.cc src/io_
 # Calibration board file (board.toml): round trips and bad input.
 opticap_add_test(io board_file_test SOURCES src/board_file_test.cc src/io_test_support.cc DEPS opticap::io)
 
+# Body template file (skeleton, marker set, capsules): round trips of the
+# built-in templates, bad input, labels against the real CMU and HDM05 takes.
+opticap_add_test(io body_template_file_test SOURCES src/body_template_file_test.cc src/io_test_support.cc
+  DEPS opticap::io)
+
 # Rig file (TOML, anipose/Pose2Sim layout; OpenCV YAML export), Rodrigues
 # vectors against cv::Rodrigues, image files, frame recordings.
 opticap_add_test(io rig_file_test SOURCES src/rig_file_test.cc src/io_test_support.cc
@@ -94,5 +104,11 @@ opticap_add_test(io image_file_test SOURCES src/image_file_test.cc src/io_test_s
   DEPS opticap::io opencv_core opencv_imgcodecs)
 opticap_add_test(io frame_payload_codec_test SOURCES src/frame_payload_codec_test.cc src/io_test_support.cc
   DEPS opticap::io)
+opticap_add_test(io record_file_test SOURCES src/record_file_test.cc src/io_test_support.cc
+  DEPS opticap::io)
 opticap_add_test(io frame_recording_test SOURCES src/frame_recording_test.cc src/io_test_support.cc
+  DEPS opticap::io)
+opticap_add_test(io observation_recording_test SOURCES src/observation_recording_test.cc src/io_test_support.cc
+  DEPS opticap::io)
+opticap_add_test(io observation_frames_test SOURCES src/observation_frames_test.cc src/io_test_support.cc
   DEPS opticap::io)

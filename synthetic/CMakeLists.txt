@@ -5,7 +5,6 @@ set(OPTICAP_SYNTHETIC_RANDOM_SOURCES src/seeded_random.cc)
 # Subject (skeleton, marker set, body capsules) and motions.
 set(OPTICAP_SYNTHETIC_SUBJECT_SOURCES
   src/joint_angles.cc
-  src/subject.cc
   src/subject_pose.cc
   src/body_joints.cc
   src/leg_placement.cc

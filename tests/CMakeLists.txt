@@ -16,8 +16,17 @@ opticap_add_cli_test(cli_c3d_test)
 opticap_add_cli_test(cli_bvh_test)
 opticap_add_cli_test(cli_bad_input_test)
 opticap_add_cli_test(cli_rig_test opticap::synthetic opticap::io)
+opticap_add_cli_test(cli_toml_info_test opticap::io)
 opticap_add_cli_test(cli_synth_test opticap::io)
+opticap_add_cli_test(cli_detect_test opticap::io)
 
 # core::Camera's projection against cv::projectPoints.
 opticap_add_test(tests projection_opencv_test SOURCES projection_opencv_test.cc
   DEPS opticap::synthetic opencv_core opencv_calib3d)
+
+# Reconstruction accuracy against the synthetic truth (synth → detect →
+# reconstruct). Prefixed accuracy/ rather than tests/: end-to-end runs over
+# whole takes, kept out of the sanitizer stage for its time.
+opticap_add_test(accuracy reconstruct_accuracy_test SOURCES reconstruct_accuracy_test.cc
+  DEPS opticap_test_support opticap::io nlohmann_json::nlohmann_json Eigen3::Eigen)
+add_dependencies(accuracy_reconstruct_accuracy_test opticap)

@@ -66,11 +66,14 @@ endfunction()
 opticap_add_fuzzer(c3d_reader_fuzz SEED_SCRIPT make_c3d_seed_corpus.cmake)
 opticap_add_fuzzer(bvh_reader_fuzz SEED_SCRIPT make_bvh_seed_corpus.cmake SEED_DIR bvh_corpus DICT bvh.dict)
 
-# Rig files and frame recordings: seeds kept in the source tree; short runs
-# (a few seconds each) as their parsers are small.
+# Rig files, body template files, frame and observation recordings: seeds
+# kept in the source tree; short runs (a few seconds each) as their parsers
+# are small.
 block()
   set(OPTICAP_FUZZ_ARGS -runs=500000 -max_len=16384 -max_total_time=5 -timeout=10
       -rss_limit_mb=2048 -malloc_limit_mb=1024)
   opticap_add_fuzzer(rig_file_fuzz SEED_DIR rig_corpus DICT rig.dict)
+  opticap_add_fuzzer(body_template_file_fuzz SEED_DIR body_template_corpus DICT body_template.dict)
   opticap_add_fuzzer(frame_recording_fuzz SEED_DIR frame_recording_corpus)
+  opticap_add_fuzzer(observation_recording_fuzz SEED_DIR observation_recording_corpus)
 endblock()

@@ -1,37 +1,14 @@
 #include "opticap/io/marker_csv.h"
 
-#include <array>
-#include <charconv>
 #include <string>
-#include <string_view>
 #include <vector>
 
+#include "csv_text.h"
 #include "opticap/core/error.h"
 #include "opticap/io/atomic_file.h"
 #include "opticap/io/c3d_trajectories.h"
 
 namespace opticap::io {
-namespace {
-
-// The shortest text that reads back to the same float.
-void AppendFloat(std::string& line, float value) {
-  std::array<char, 32> buffer{};
-  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-  line.append(buffer.data(), result.ptr);
-}
-
-std::string CsvField(std::string_view text) {
-  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);
-  std::string quoted = "\"";
-  for (char c : text) {
-    if (c == '"') quoted.push_back('"');
-    quoted.push_back(c);
-  }
-  quoted.push_back('"');
-  return quoted;
-}
-
-}  // namespace
 
 void WriteMarkerCsv(const C3dFile& file, std::ostream& stream) {
   const C3dData& data = file.data;
@@ -53,13 +30,13 @@ void WriteMarkerCsv(const C3dFile& file, std::ostream& stream) {
       line += ',';
       line += names[static_cast<std::size_t>(point)];
       line += ',';
-      AppendFloat(line, sample.x);
+      AppendNumber(line, sample.x);
       line += ',';
-      AppendFloat(line, sample.y);
+      AppendNumber(line, sample.y);
       line += ',';
-      AppendFloat(line, sample.z);
+      AppendNumber(line, sample.z);
       line += ',';
-      if (sample.residual >= 0.0f) AppendFloat(line, sample.residual);
+      if (sample.residual >= 0.0f) AppendNumber(line, sample.residual);
       line += '\n';
       stream << line;
     }

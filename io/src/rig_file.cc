@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdio>
 #include <cmath>
 #include <cstdint>
 #include <iterator>
@@ -167,34 +166,6 @@ bool NaturalLess(std::string_view a, std::string_view b) {
   return a < b;  // equal but for leading zeros: any fixed order
 }
 
-std::string FormatList(std::initializer_list<double> values) {
-  std::string text = "[";
-  for (const double value : values) {
-    if (text.size() > 1) text += ", ";
-    text += FormatTomlFloat(value);
-  }
-  return text + "]";
-}
-
-// A TOML basic string.
-std::string Quoted(std::string_view text) {
-  std::string quoted = "\"";
-  for (const char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (c == '"' || c == '\\') {
-      quoted += '\\';
-      quoted += c;
-    } else if (byte < 0x20 || byte == 0x7F) {
-      char escape[8];
-      std::snprintf(escape, sizeof(escape), "\\u%04X", byte);
-      quoted += escape;
-    } else {
-      quoted += c;
-    }
-  }
-  return quoted + "\"";
-}
-
 std::string CheckedRigProblem(const core::Rig& rig) {
   if (rig.cameras.empty()) return "a rig file needs at least one camera";
   try {
@@ -266,19 +237,19 @@ std::string FormatRigToml(const core::Rig& rig) {
     const Eigen::Vector3d& t = camera.cam_from_world.translation;
     const bool rational = d.CoefficientCount() == 8;
     out << "\n[cam_" << i << "]\n";
-    out << "name = " << Quoted(camera.name) << "\n";
+    out << "name = " << TomlQuoted(camera.name) << "\n";
     out << "size = [" << camera.image_size.width_px << ", " << camera.image_size.height_px << "]\n";
-    out << "matrix = [" << FormatList({k.fx_px, k.skew, k.cx_px}) << ", " << FormatList({0.0, k.fy_px, k.cy_px})
-        << ", " << FormatList({0.0, 0.0, 1.0}) << "]\n";
+    out << "matrix = [" << FormatTomlFloats({k.fx_px, k.skew, k.cx_px}) << ", "
+        << FormatTomlFloats({0.0, k.fy_px, k.cy_px}) << ", " << FormatTomlFloats({0.0, 0.0, 1.0}) << "]\n";
     out << "distortions = "
-        << (rational ? FormatList({d.k1, d.k2, d.p1, d.p2, d.k3, d.k4, d.k5, d.k6})
-                     : FormatList({d.k1, d.k2, d.p1, d.p2, d.k3}))
+        << (rational ? FormatTomlFloats({d.k1, d.k2, d.p1, d.p2, d.k3, d.k4, d.k5, d.k6})
+                     : FormatTomlFloats({d.k1, d.k2, d.p1, d.p2, d.k3}))
         << "\n";
-    out << "rotation = " << FormatList({rodrigues.x(), rodrigues.y(), rodrigues.z()}) << "\n";
-    out << "translation = " << FormatList({t.x(), t.y(), t.z()}) << "\n";
+    out << "rotation = " << FormatTomlFloats({rodrigues.x(), rodrigues.y(), rodrigues.z()}) << "\n";
+    out << "translation = " << FormatTomlFloats({t.x(), t.y(), t.z()}) << "\n";
     out << "fisheye = false\n";
     out << "model = \"" << (rational ? "opencv8" : "opencv5") << "\"\n";
-    out << "quaternion_wxyz = " << FormatList({q.w(), q.x(), q.y(), q.z()}) << "\n";
+    out << "quaternion_wxyz = " << FormatTomlFloats({q.w(), q.x(), q.y(), q.z()}) << "\n";
     out << "time_offset_s = " << FormatTomlFloat(camera.time_offset_s) << "\n";
   }
   out << "\n[metadata]\n";
@@ -290,13 +261,7 @@ std::string FormatRigToml(const core::Rig& rig) {
 }
 
 void WriteRigFile(const core::Rig& rig, const std::filesystem::path& path) {
-  std::string text;
-  try {
-    text = FormatRigToml(rig);
-  } catch (const core::Error& error) {
-    throw core::FileError(path, error.what());
-  }
-  WriteFileAtomically(path, [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); });
+  WriteTomlFile(path, [&rig] { return FormatRigToml(rig); });
 }
 
 void WriteRigOpenCvYaml(const core::Rig& rig, const std::filesystem::path& path) {

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <system_error>
 
 #include "opticap/core/error.h"
+#include "opticap/io/atomic_file.h"
 
 namespace opticap::io {
 namespace {
@@ -97,6 +99,45 @@ std::string FormatTomlFloat(double value) {
   std::string text(buffer, end);
   if (text.find_first_of(".e") == std::string::npos) text += ".0";
   return text;
+}
+
+std::string FormatTomlFloats(std::initializer_list<double> values) {
+  std::string text = "[";
+  for (const double value : values) {
+    if (text.size() > 1) text += ", ";
+    text += FormatTomlFloat(value);
+  }
+  return text + "]";
+}
+
+std::string TomlQuoted(std::string_view text) {
+  std::string quoted = "\"";
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      quoted += '\\';
+      quoted += c;
+    } else if (byte < 0x20 || byte == 0x7F) {
+      char escape[8];
+      std::snprintf(escape, sizeof(escape), "\\u%04X", byte);
+      quoted += escape;
+    } else {
+      quoted += c;
+    }
+  }
+  return quoted + "\"";
+}
+
+void WriteTomlFile(const std::filesystem::path& path, const std::function<std::string()>& format) {
+  std::string text;
+  try {
+    text = format();
+  } catch (const core::Error& error) {
+    throw core::FileError(path, error.what());
+  }
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  });
 }
 
 void TomlTableReader::Fail(std::string_view key, const std::string& problem) const {

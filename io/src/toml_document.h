@@ -1,11 +1,12 @@
 #pragma once
-// What the TOML files of io (board.toml, rig.toml) share: reading a small
-// file's text, parsing it into a table, reading typed values from a table
-// with errors that name the file and the key, and writing floats and
-// messages the same way.
+// What the TOML files of io (board, rig and body template files) share:
+// reading a small file's text, parsing it into a table, reading typed values
+// from a table with errors that name the file and the key, and writing
+// floats, strings and messages the same way.
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <initializer_list>
 #include <string>
 #include <string_view>
@@ -38,6 +39,18 @@ toml::table ParseToml(std::string_view text, const std::filesystem::path& path);
 // exponent so that TOML reads a float. Throws core::Error when `value` is
 // not finite (TOML's nan and inf are not for opticap's files).
 std::string FormatTomlFloat(double value);
+
+// "[a, b, …]" of FormatTomlFloat values.
+std::string FormatTomlFloats(std::initializer_list<double> values);
+
+// `text` as a TOML basic string: in double quotes, with '"' and '\\'
+// escaped and control bytes written as \uXXXX.
+std::string TomlQuoted(std::string_view text);
+
+// Writes the text `format` returns to `path` through WriteFileAtomically. A
+// core::Error from `format` (a value it cannot write) becomes a
+// core::FileError naming `path`, and nothing is written.
+void WriteTomlFile(const std::filesystem::path& path, const std::function<std::string()>& format);
 
 // Reads typed values from one table; every failure is a core::FileError
 // naming the file and the key, after `prefix` (the table's name, written as

@@ -10,6 +10,10 @@
 
 namespace opticap::core {
 
+// A label without the "<subject>:" prefix Vicon puts before it in C3D files
+// ("Bastian:LFHD" → "LFHD", "LFHD" → "LFHD"): what follows the last ':'.
+std::string_view WithoutSubjectPrefix(std::string_view label);
+
 struct MarkerAttachment {
   std::string name;
   int joint = -1;  // index into the skeleton
@@ -22,6 +26,11 @@ struct MarkerSet {
   std::vector<MarkerAttachment> markers;
 
   int Find(std::string_view marker_name) const;  // -1 when absent
+  // The marker whose name is `label` once both lose any subject prefix
+  // (WithoutSubjectPrefix): "Bastian:LFHD" finds "LFHD" and "LFHD" finds
+  // "Male:LFHD". An exact match wins; otherwise -1 when no marker or more
+  // than one matches.
+  int FindIgnoringSubjectPrefix(std::string_view label) const;
   // Throws Error when a name repeats or a joint index is outside [0, joint_count).
   void Check(int joint_count) const;
 };

@@ -19,9 +19,11 @@
 
 #include "opticap/core/camera.h"
 #include "opticap/core/image.h"
-#include "opticap/io/atomic_file.h"
 
 namespace opticap::io {
+
+class RecordFileReader;  // the framing both recordings share
+class RecordFileWriter;
 
 inline constexpr int kFrameRecordingVersion = 1;
 // The limits a recording must keep to (checked on writing and reading).
@@ -73,16 +75,14 @@ class FrameRecordingWriter {
   void Close();
 
   const FrameRecordingHeader& Header() const { return header_; }
-  std::int64_t RecordCount() const { return record_count_; }
+  std::int64_t RecordCount() const;
+
+  ~FrameRecordingWriter();
 
  private:
-  std::filesystem::path path_;
   FrameRecordingHeader header_;
-  AtomicFileStream file_;  // "<path>.tmp" until Close()
-  std::vector<std::int64_t> last_frame_index_;
-  std::vector<std::uint8_t> buffer_;
-  std::int64_t record_count_ = 0;
-  bool closed_ = false;
+  std::unique_ptr<RecordFileWriter> file_;  // "<path>.tmp" until Close()
+  std::vector<std::uint8_t> payload_;
 };
 
 // Reads a recording record by record. Every error — a wrong magic or
@@ -106,21 +106,16 @@ class FrameRecordingReader {
   bool Next(FrameRecord& record);
 
   // Records read so far, and the byte offset of the next one.
-  std::int64_t RecordCount() const { return record_count_; }
-  std::int64_t Offset() const { return offset_; }
+  std::int64_t RecordCount() const;
+  std::int64_t Offset() const;
+
+  ~FrameRecordingReader();
+  FrameRecordingReader(FrameRecordingReader&&) noexcept;
+  FrameRecordingReader& operator=(FrameRecordingReader&&) noexcept;
 
  private:
-  void ReadHeader();
-  [[noreturn]] void Fail(std::int64_t offset, const std::string& problem) const;
-
-  std::filesystem::path path_;
-  std::unique_ptr<std::istream> stream_;
-  std::int64_t file_size_ = 0;
-  std::int64_t offset_ = 0;
+  std::unique_ptr<RecordFileReader> file_;
   FrameRecordingHeader header_;
-  std::vector<std::int64_t> last_frame_index_;
-  std::vector<std::uint8_t> buffer_;
-  std::int64_t record_count_ = 0;
 };
 
 // What `opticap info` shows of a recording: read through once, every record

@@ -1,98 +1,21 @@
 #pragma once
-// The synthetic subject: a CMU-like skeleton, the CMU 41-marker set on it and
-// a body of capsules that hides markers from cameras.
-//
-// Frames. World Z up, metres. In the T-pose (the skeleton's reference pose,
-// every local rotation the identity) the subject stands on the floor at the
-// origin (soles on z = 0, pelvis above x = y = 0), faces −Y, and has its
-// left side toward +X: arms horizontal sideways with the palms down, legs
-// straight down. This is how the CMU captures lie (85_02.c3d and its
-// neighbours), and −Y is what the BVH writer turns into a Y-up file's +Z
-// forward. Every joint frame is parallel to the world in the T-pose, so in
-// every joint's own frame x points to the subject's left, y backward and z up
-// (in the T-pose).
-//
-// Joints carry CMU BVH names (Hips, LowerBack, Spine, Spine1, Neck, Neck1,
-// Head, Left/RightShoulder, …Arm, …ForeArm, …Hand, …UpLeg, …Leg, …Foot,
-// …ToeBase) plus End Sites as fixed joints named "<Parent>/EndSite" (the BVH
-// writer writes them as End Sites). Types, axes and limits (angle
-// conventions in joint_angles.h; positive angles named for the left side):
-//   Hips            free root, no limits
-//   LowerBack, Spine, Spine1, Neck, Neck1, Head
-//                   ball, ZXY: x = flexion (forward bend) +, y = lateral
-//                   bend, z = axial rotation
-//   *UpLeg (hip)    ball, XYZ: x = extension + / flexion −, y = adduction +
-//                   (left side), z = axial rotation
-//   *Leg (knee)     hinge about +x: flexion 0..150°
-//   *Foot (ankle)   universal: about +x plantarflexion + (−30..50°), then
-//                   about ±y inversion + (−20..30°)
-//   *ToeBase        hinge about +x: toe flexion +, extension − (−60..30°)
-//   *Shoulder (clavicle), *Arm (shoulder)
-//                   ball, YZX: y = elevation (left: − raises the arm, +90°
-//                   hangs it down), z = horizontal flexion − / extension +
-//                   (left), x = axial rotation
-//   *ForeArm (elbow) hinge about ∓z (left −z, right +z): flexion 0..150°,
-//                   the forearm swinging forward in the T-pose
-//   *Hand (wrist)   universal: about ±y flexion + (−70..80°), then about ±z
-//                   ulnar deviation + (−20..35°)
-// Right-side joints mirror the left ones (x → −x): their ball-joint y and z
-// limits are negated, their hinge and universal axes chosen so that positive
-// angles mean the same movement on both sides.
-//
-// Every length (offsets, capsules, marker positions) scales with the
-// subject's height; the marker radius does not.
+// The synthetic subject: the built-in "cmu41" body template of core — a
+// CMU-like skeleton, the CMU 41-marker set on it and a body of capsules that
+// hides markers from cameras. Its frames, joints, limits and markers are
+// described with the definition, in core/cmu41_template.h; these names are
+// the synthetic capture's words for the same things.
 
-#include <array>
-#include <string>
-#include <string_view>
-#include <vector>
-
-#include <Eigen/Core>
-
-#include "opticap/core/marker_set.h"
-#include "opticap/core/skeleton.h"
+#include "opticap/core/body_template.h"
+#include "opticap/core/cmu41_template.h"
 
 namespace opticap::synthetic {
 
-// A capsule fixed in a joint's frame: the points within radius_m of the
-// segment a–b.
-struct BodyCapsule {
-  int joint = -1;
-  Eigen::Vector3d a_in_joint = Eigen::Vector3d::Zero();
-  Eigen::Vector3d b_in_joint = Eigen::Vector3d::Zero();
-  double radius_m = 0.0;
-};
+using BodyCapsule = core::BodyCapsule;
+using Subject = core::BodyTemplate;
+using SubjectOptions = core::BodyTemplateOptions;  // height 1.0 to 2.3 m, marker radius 0.002 to 0.02 m
+using core::kCmu41MarkerLabels;
 
-struct Subject {
-  std::string name;
-  core::Skeleton skeleton;      // joints parents first, offsets in metres (T-pose)
-  core::MarkerSet marker_set;   // marker → joint + offset_in_joint
-  std::vector<BodyCapsule> capsules;  // the body that hides markers from cameras
-  double height_m = 0.0;              // standing height (top of the head)
-  double marker_radius_m = 0.0;       // radius of every marker's sphere
-};
-
-struct SubjectOptions {
-  double height_m = 1.75;         // 1.0 to 2.3 m
-  double marker_radius_m = 0.007;  // 14 mm markers; 0.002 to 0.02 m
-
-  void Check() const;  // throws core::Error
-};
-
-// The 41 labels of the CMU marker set, in the order of the CMU C3D files
-// (without their "<subject>:" prefix).
-inline constexpr std::array<std::string_view, 41> kCmu41MarkerLabels = {
-    "LFWT", "RFWT", "LBWT", "RBWT", "LTHI", "LKNE", "LSHN", "LANK", "LHEE", "LMT5", "LTOE",
-    "RTHI", "RKNE", "RSHN", "RANK", "RHEE", "RMT5", "RTOE", "CLAV", "STRN", "C7",   "T10",
-    "RBAC", "LFHD", "RFHD", "LBHD", "RBHD", "LSHO", "LUPA", "LELB", "LFRM", "LWRA", "LWRB",
-    "LFIN", "RSHO", "RUPA", "RELB", "RFRM", "RWRA", "RWRB", "RFIN"};
-
-// The CMU-like subject with the 41-marker set. Markers sit on the skin (on
-// their capsule's surface, their centre one marker radius out) at the
-// landmarks their labels name; the wrist-bar markers (WRA, WRB) stand 27 mm
-// further out, at the ends of the bar. The thigh, shank and upper-arm and
-// forearm markers sit at different heights left and right, and RBAC is on
-// the right only, as on a real suit.
-Subject MakeCmu41Subject(const SubjectOptions& options = {});
+// core::MakeCmu41Template: the CMU-like subject with the 41-marker set.
+inline Subject MakeCmu41Subject(const SubjectOptions& options = {}) { return core::MakeCmu41Template(options); }
 
 }  // namespace opticap::synthetic

@@ -1,14 +1,17 @@
-#include "opticap/synthetic/subject.h"
+#include "opticap/core/cmu41_template.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include "opticap/core/error.h"
 #include "opticap/core/euler.h"
 
-namespace opticap::synthetic {
+namespace opticap::core {
 namespace {
 
 // The body is laid out for this height and scaled to the one asked for.
@@ -32,8 +35,8 @@ struct JointTemplate {
   std::string name;
   std::string parent;  // empty for the root
   Eigen::Vector3d position;
-  core::JointType type = core::JointType::kBall;
-  core::EulerOrder order = core::EulerOrder::kXYZ;
+  JointType type = JointType::kBall;
+  EulerOrder order = EulerOrder::kXYZ;
   Range x, y, z;
   Eigen::Vector3d axis_a = Eigen::Vector3d::UnitX();
   Eigen::Vector3d axis_b = Eigen::Vector3d::UnitY();
@@ -72,7 +75,7 @@ JointTemplate MirroredJoint(const JointTemplate& left) {
   right.name = Mirrored(left.name);
   right.parent = Mirrored(left.parent);
   right.position = MirroredPoint(left.position);
-  if (left.type == core::JointType::kBall) {
+  if (left.type == JointType::kBall) {
     right.y = Negated(left.y);
     right.z = Negated(left.z);
   }
@@ -81,13 +84,13 @@ JointTemplate MirroredJoint(const JointTemplate& left) {
   return right;
 }
 
-JointTemplate Ball(std::string name, std::string parent, Eigen::Vector3d position, core::EulerOrder order,
+JointTemplate Ball(std::string name, std::string parent, Eigen::Vector3d position, EulerOrder order,
                    Range x, Range y, Range z) {
   JointTemplate joint;
   joint.name = std::move(name);
   joint.parent = std::move(parent);
   joint.position = position;
-  joint.type = core::JointType::kBall;
+  joint.type = JointType::kBall;
   joint.order = order;
   joint.x = x;
   joint.y = y;
@@ -101,7 +104,7 @@ JointTemplate Hinge(std::string name, std::string parent, Eigen::Vector3d positi
   joint.name = std::move(name);
   joint.parent = std::move(parent);
   joint.position = position;
-  joint.type = core::JointType::kHinge;
+  joint.type = JointType::kHinge;
   joint.axis_a = axis;
   joint.x = range;
   return joint;
@@ -113,7 +116,7 @@ JointTemplate Universal(std::string name, std::string parent, Eigen::Vector3d po
   joint.name = std::move(name);
   joint.parent = std::move(parent);
   joint.position = position;
-  joint.type = core::JointType::kUniversal;
+  joint.type = JointType::kUniversal;
   joint.axis_a = axis_a;
   joint.x = range_a;
   joint.axis_b = axis_b;
@@ -126,14 +129,14 @@ JointTemplate EndSite(const std::string& parent, Eigen::Vector3d position) {
   joint.name = parent + "/EndSite";
   joint.parent = parent;
   joint.position = position;
-  joint.type = core::JointType::kFixed;
+  joint.type = JointType::kFixed;
   return joint;
 }
 
 // Left leg, trunk and head, left arm; the right limbs are mirrored copies.
 std::vector<JointTemplate> LeftLegTemplate() {
   return {
-      Ball("LeftUpLeg", "Hips", {0.09, 0.0, 0.905}, core::EulerOrder::kXYZ, {-120, 30}, {-45, 25}, {-40, 40}),
+      Ball("LeftUpLeg", "Hips", {0.09, 0.0, 0.905}, EulerOrder::kXYZ, {-120, 30}, {-45, 25}, {-40, 40}),
       Hinge("LeftLeg", "LeftUpLeg", {0.09, 0.0, 0.49}, Eigen::Vector3d::UnitX(), {0, 150}),
       Universal("LeftFoot", "LeftLeg", {0.09, 0.0, 0.07}, Eigen::Vector3d::UnitX(), {-30, 50},
                 Eigen::Vector3d::UnitY(), {-20, 30}),
@@ -143,7 +146,7 @@ std::vector<JointTemplate> LeftLegTemplate() {
 }
 
 std::vector<JointTemplate> TrunkTemplate() {
-  const core::EulerOrder zxy = core::EulerOrder::kZXY;
+  const EulerOrder zxy = EulerOrder::kZXY;
   return {
       Ball("LowerBack", "Hips", {0.0, 0.0, 1.00}, zxy, {-25, 45}, {-25, 25}, {-30, 30}),
       Ball("Spine", "LowerBack", {0.0, 0.0, 1.13}, zxy, {-20, 40}, {-20, 20}, {-25, 25}),
@@ -156,7 +159,7 @@ std::vector<JointTemplate> TrunkTemplate() {
 }
 
 std::vector<JointTemplate> LeftArmTemplate() {
-  const core::EulerOrder yzx = core::EulerOrder::kYZX;
+  const EulerOrder yzx = EulerOrder::kYZX;
   return {
       Ball("LeftShoulder", "Spine1", {0.02, 0.0, 1.40}, yzx, {-15, 15}, {-30, 10}, {-25, 15}),
       Ball("LeftArm", "LeftShoulder", {0.18, 0.0, 1.42}, yzx, {-80, 80}, {-95, 95}, {-85, 45}),
@@ -171,7 +174,7 @@ std::vector<JointTemplate> JointsTemplate() {
   JointTemplate hips;
   hips.name = "Hips";
   hips.position = {0.0, 0.0, 0.97};
-  hips.type = core::JointType::kFreeRoot;
+  hips.type = JointType::kFreeRoot;
   std::vector<JointTemplate> joints = {hips};
   const auto append = [&joints](const std::vector<JointTemplate>& part, bool mirror) {
     for (const JointTemplate& joint : part) joints.push_back(mirror ? MirroredJoint(joint) : joint);
@@ -269,22 +272,22 @@ std::vector<MarkerTemplate> MarkersTemplate() {
   return markers;
 }
 
-core::JointLimits LimitsOf(const JointTemplate& joint) {
-  core::JointLimits limits;
-  if (joint.type == core::JointType::kFreeRoot || joint.type == core::JointType::kFixed) return limits;
+JointLimits LimitsOf(const JointTemplate& joint) {
+  JointLimits limits;
+  if (joint.type == JointType::kFreeRoot || joint.type == JointType::kFixed) return limits;
   limits.enabled = true;
   limits.order = joint.order;
   limits.min_rad.setZero();
   limits.max_rad.setZero();
   const Range ranges[3] = {joint.x, joint.y, joint.z};
-  if (joint.type == core::JointType::kBall) {
+  if (joint.type == JointType::kBall) {
     for (int i = 0; i < 3; ++i) {
-      const Range& range = ranges[core::EulerAxis(joint.order, i)];
+      const Range& range = ranges[EulerAxis(joint.order, i)];
       limits.min_rad[i] = range.min_deg * kDeg;
       limits.max_rad[i] = range.max_deg * kDeg;
     }
   } else {
-    const int count = joint.type == core::JointType::kHinge ? 1 : 2;
+    const int count = joint.type == JointType::kHinge ? 1 : 2;
     for (int i = 0; i < count; ++i) {
       limits.min_rad[i] = ranges[i].min_deg * kDeg;
       limits.max_rad[i] = ranges[i].max_deg * kDeg;
@@ -302,26 +305,16 @@ Eigen::Vector3d ClosestPointOnSegment(const Eigen::Vector3d& a, const Eigen::Vec
 
 }  // namespace
 
-void SubjectOptions::Check() const {
-  if (!(height_m >= 1.0 && height_m <= 2.3)) {
-    throw core::Error("subject: height_m must be between 1.0 and 2.3 m, not " + std::to_string(height_m));
-  }
-  if (!(marker_radius_m >= 0.002 && marker_radius_m <= 0.02)) {
-    throw core::Error("subject: marker_radius_m must be between 0.002 and 0.02 m, not " +
-                      std::to_string(marker_radius_m));
-  }
-}
-
-Subject MakeCmu41Subject(const SubjectOptions& options) {
+BodyTemplate MakeCmu41Template(const BodyTemplateOptions& options) {
   options.Check();
   const double scale = options.height_m / kTemplateHeightM;
 
   const std::vector<JointTemplate> templates = JointsTemplate();
   std::map<std::string, int> index;
-  std::vector<core::Joint> joints;
+  std::vector<Joint> joints;
   joints.reserve(templates.size());
   for (const JointTemplate& spec : templates) {
-    core::Joint joint;
+    Joint joint;
     joint.name = spec.name;
     if (spec.parent.empty()) {
       joint.offset_in_parent = scale * spec.position;
@@ -337,11 +330,11 @@ Subject MakeCmu41Subject(const SubjectOptions& options) {
     joints.push_back(std::move(joint));
   }
 
-  Subject subject;
-  subject.name = "cmu41";
-  subject.height_m = options.height_m;
-  subject.marker_radius_m = options.marker_radius_m;
-  subject.skeleton = core::Skeleton(std::move(joints));
+  BodyTemplate body;
+  body.name = "cmu41";
+  body.height_m = options.height_m;
+  body.marker_radius_m = options.marker_radius_m;
+  body.skeleton = Skeleton(std::move(joints));
 
   // T-pose world positions of the joints: every frame is parallel to the
   // world there, so a point's offset in a joint is its world position minus
@@ -351,25 +344,39 @@ Subject MakeCmu41Subject(const SubjectOptions& options) {
   std::map<std::string, int> capsule_of_joint;
   for (const CapsuleTemplate& spec : CapsulesTemplate()) {
     const Eigen::Vector3d origin = joint_position(spec.joint);
-    capsule_of_joint[spec.joint] = static_cast<int>(subject.capsules.size());
-    subject.capsules.push_back(
+    capsule_of_joint[spec.joint] = static_cast<int>(body.capsules.size());
+    body.capsules.push_back(
         {index.at(spec.joint), scale * spec.a - origin, scale * spec.b - origin, scale * spec.radius_m});
   }
 
-  subject.marker_set.name = "cmu41";
+  body.marker_set.name = "cmu41";
   for (const MarkerTemplate& spec : MarkersTemplate()) {
-    const BodyCapsule& capsule = subject.capsules[capsule_of_joint.at(spec.joint)];
+    const BodyCapsule& capsule = body.capsules[capsule_of_joint.at(spec.joint)];
     const Eigen::Vector3d near_in_joint = scale * spec.near - joint_position(spec.joint);
     const Eigen::Vector3d on_axis = ClosestPointOnSegment(capsule.a_in_joint, capsule.b_in_joint, near_in_joint);
     const Eigen::Vector3d normal = (near_in_joint - on_axis).normalized();
-    core::MarkerAttachment marker;
+    MarkerAttachment marker;
     marker.name = spec.label;
     marker.joint = index.at(spec.joint);
     marker.offset_in_joint = on_axis + (capsule.radius_m + options.marker_radius_m + spec.standoff_m) * normal;
-    subject.marker_set.markers.push_back(std::move(marker));
+    body.marker_set.markers.push_back(std::move(marker));
   }
-  subject.marker_set.Check(subject.skeleton.JointCount());
-  return subject;
+  body.Check();
+  return body;
 }
 
-}  // namespace opticap::synthetic
+BodyTemplate MakeHdm05Template(const BodyTemplateOptions& options) {
+  BodyTemplate body = MakeCmu41Template(options);
+  std::vector<MarkerAttachment> markers;
+  markers.reserve(kHdm05MarkerLabels.size());
+  for (const std::string_view label : kHdm05MarkerLabels) {
+    markers.push_back(body.marker_set.markers[static_cast<std::size_t>(body.marker_set.Find(label))]);
+  }
+  body.name = "hdm05";
+  body.marker_set.name = "hdm05";
+  body.marker_set.markers = std::move(markers);
+  body.Check();
+  return body;
+}
+
+}  // namespace opticap::core

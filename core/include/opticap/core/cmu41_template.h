@@ -1,0 +1,86 @@
+#pragma once
+// The built-in CMU templates: a CMU-like skeleton, the CMU 41-marker set on
+// it and a body of capsules ("cmu41"), and the same suit with its labels in
+// the order of the HDM05 takes ("hdm05"). The synthetic subject is this
+// template (synthetic/subject.h).
+//
+// Frames. World Z up, metres. In the T-pose (the skeleton's reference pose,
+// every local rotation the identity) the subject stands on the floor at the
+// origin (soles on z = 0, pelvis above x = y = 0), faces −Y, and has its
+// left side toward +X: arms horizontal sideways with the palms down, legs
+// straight down. This is how the CMU captures lie (85_02.c3d and its
+// neighbours), and −Y is what the BVH writer turns into a Y-up file's +Z
+// forward. Every joint frame is parallel to the world in the T-pose, so in
+// every joint's own frame x points to the subject's left, y backward and z up
+// (in the T-pose).
+//
+// Joints carry CMU BVH names (Hips, LowerBack, Spine, Spine1, Neck, Neck1,
+// Head, Left/RightShoulder, …Arm, …ForeArm, …Hand, …UpLeg, …Leg, …Foot,
+// …ToeBase) plus End Sites as fixed joints named "<Parent>/EndSite" (the BVH
+// writer writes them as End Sites). Types, axes and limits (angle
+// conventions in synthetic/joint_angles.h; positive angles named for the
+// left side):
+//   Hips            free root, no limits
+//   LowerBack, Spine, Spine1, Neck, Neck1, Head
+//                   ball, ZXY: x = flexion (forward bend) +, y = lateral
+//                   bend, z = axial rotation
+//   *UpLeg (hip)    ball, XYZ: x = extension + / flexion −, y = adduction +
+//                   (left side), z = axial rotation
+//   *Leg (knee)     hinge about +x: flexion 0..150°
+//   *Foot (ankle)   universal: about +x plantarflexion + (−30..50°), then
+//                   about ±y inversion + (−20..30°)
+//   *ToeBase        hinge about +x: toe flexion +, extension − (−60..30°)
+//   *Shoulder (clavicle), *Arm (shoulder)
+//                   ball, YZX: y = elevation (left: − raises the arm, +90°
+//                   hangs it down), z = horizontal flexion − / extension +
+//                   (left), x = axial rotation
+//   *ForeArm (elbow) hinge about ∓z (left −z, right +z): flexion 0..150°,
+//                   the forearm swinging forward in the T-pose
+//   *Hand (wrist)   universal: about ±y flexion + (−70..80°), then about ±z
+//                   ulnar deviation + (−20..35°)
+// Right-side joints mirror the left ones (x → −x): their ball-joint y and z
+// limits are negated, their hinge and universal axes chosen so that positive
+// angles mean the same movement on both sides.
+//
+// Every length (offsets, capsules, marker positions) scales with the
+// subject's height; the marker radius does not.
+
+#include <array>
+#include <string_view>
+
+#include "opticap/core/body_template.h"
+
+namespace opticap::core {
+
+// The 41 labels of the CMU marker set, in the order of the CMU C3D files
+// (without their "<subject>:" prefix, e.g. "Male:" in 85_02.c3d).
+inline constexpr std::array<std::string_view, 41> kCmu41MarkerLabels = {
+    "LFWT", "RFWT", "LBWT", "RBWT", "LTHI", "LKNE", "LSHN", "LANK", "LHEE", "LMT5", "LTOE",
+    "RTHI", "RKNE", "RSHN", "RANK", "RHEE", "RMT5", "RTOE", "CLAV", "STRN", "C7",   "T10",
+    "RBAC", "LFHD", "RFHD", "LBHD", "RBHD", "LSHO", "LUPA", "LELB", "LFRM", "LWRA", "LWRB",
+    "LFIN", "RSHO", "RUPA", "RELB", "RFRM", "RWRA", "RWRB", "RFIN"};
+
+// The same 41 labels in the order of the HDM05 C3D files (after their
+// "<subject>:" prefix, e.g. "Bastian:"; those files also hold three unlabelled
+// points "*0".."*2" before them): head first, then trunk, arms, waist and
+// legs. The HDM05 suit is the CMU one, RBAC included.
+inline constexpr std::array<std::string_view, 41> kHdm05MarkerLabels = {
+    "LFHD", "RFHD", "LBHD", "RBHD", "C7",   "T10",  "CLAV", "STRN", "RBAC", "LSHO", "LUPA",
+    "LELB", "LFRM", "LWRA", "LWRB", "LFIN", "RSHO", "RUPA", "RELB", "RFRM", "RWRA", "RWRB",
+    "RFIN", "LFWT", "RFWT", "LBWT", "RBWT", "LTHI", "LKNE", "LSHN", "LANK", "LHEE", "LTOE",
+    "LMT5", "RTHI", "RKNE", "RSHN", "RANK", "RHEE", "RTOE", "RMT5"};
+
+// The CMU-like template with the 41-marker set ("cmu41"), markers in
+// kCmu41MarkerLabels order. Markers sit on the skin (on their capsule's
+// surface, their centre one marker radius out) at the landmarks their labels
+// name; the wrist-bar markers (WRA, WRB) stand 27 mm further out, at the ends
+// of the bar. The thigh, shank and upper-arm and forearm markers sit at
+// different heights left and right, and RBAC is on the right only, as on a
+// real suit. Throws Error when options fail Check.
+BodyTemplate MakeCmu41Template(const BodyTemplateOptions& options = {});
+
+// "hdm05": the cmu41 template with its markers in kHdm05MarkerLabels order
+// (the same skeleton, capsules and marker positions).
+BodyTemplate MakeHdm05Template(const BodyTemplateOptions& options = {});
+
+}  // namespace opticap::core

@@ -1,0 +1,41 @@
+opticap_add_library(triangulate
+  SOURCES
+    # frame reconstruction (correspondence, triangulation)
+    src/triangulation_options.cc
+    src/prepared_rig.cc
+    src/point_triangulation.cc
+    src/reconstruct_frame.cc
+    src/brute_force_reconstruct.cc
+    src/frame_blobs.cc
+    # tracking and gap filling
+    src/polynomial_fit.cc
+    src/min_cost_assignment.cc
+    src/tracker.cc
+    src/gap_filling.cc
+    # labelling
+    src/labelling_template.cc
+    src/template_geometry.cc
+    src/labelling_workspace.cc
+    src/track_distances.cc
+    src/segment_placement.cc
+    src/label_pair_model.cc
+    src/window_identification.cc
+    src/track_reidentification.cc
+    src/swap_detection.cc
+    src/label_tracks.cc
+    # the whole take
+    src/take_reconstruction.cc
+  PUBLIC_DEPS opticap::core
+)
+
+opticap_add_test(triangulate prepared_rig_test SOURCES src/prepared_rig_test.cc src/test_ring_rig.cc
+                 DEPS opticap::triangulate)
+opticap_add_test(triangulate point_triangulation_test SOURCES src/point_triangulation_test.cc src/test_ring_rig.cc
+                 DEPS opticap::triangulate)
+opticap_add_test(triangulate reconstruct_frame_test SOURCES src/reconstruct_frame_test.cc src/test_ring_rig.cc
+                 DEPS opticap::triangulate)
+opticap_add_test(triangulate brute_force_reconstruct_test SOURCES src/brute_force_reconstruct_test.cc
+                 src/test_ring_rig.cc DEPS opticap::triangulate)
+opticap_add_test(triangulate min_cost_assignment_test SOURCES src/min_cost_assignment_test.cc DEPS opticap::triangulate)
+opticap_add_test(triangulate tracker_test SOURCES src/tracker_test.cc DEPS opticap::triangulate)
+opticap_add_test(triangulate gap_filling_test SOURCES src/gap_filling_test.cc DEPS opticap::triangulate)
