@@ -374,6 +374,51 @@ void ReassignBlobs(const PreparedRig& rig, const TriangulationOptions& options, 
   }
 }
 
+// Step 4: a point seen by four or more cameras drops the one ray that
+// disagrees with all the others. Two touching markers can make one blob
+// that the detector does not flag as merged; it lies 1–2 px from either
+// marker's projection, inside the gates, and pulls the point by millimetres.
+// The worst ray (over kOutlierTriggerPx) is left out and the point solved
+// from the rest; when the left-out blob then lies more than kOutlierPx and
+// kOutlierRatio times the others' RMS error from the point, the point keeps
+// the rest. The blob stays used, so it seeds no ghost.
+constexpr double kOutlierTriggerPx = 0.5;
+constexpr double kOutlierPx = 0.8;
+constexpr double kOutlierRatio = 4.0;
+constexpr double kNoiseFloorPx = 0.05;
+
+void DropOutlyingRays(const PreparedRig& rig, const TriangulationOptions& options, Workspace& w) {
+  for (std::size_t i = 0; i < w.accepted.size(); ++i) {
+    const Workspace::Accepted& point = w.accepted[i];
+    if (point.ray_count < 4) continue;
+    const std::span<const PointRay> rays = RaysOf(w, point);
+    int worst = -1;
+    double worst_px = kOutlierTriggerPx;
+    for (int r = 0; r < point.ray_count; ++r) {
+      const double error_px = MeasureRay(rig, rays[static_cast<std::size_t>(r)], point.point.p_in_world).reprojection_px;
+      if (error_px > worst_px) {
+        worst_px = error_px;
+        worst = r;
+      }
+    }
+    if (worst < 0) continue;
+    w.scratch_rays.clear();
+    for (int r = 0; r < point.ray_count; ++r) {
+      if (r != worst) w.scratch_rays.push_back(rays[static_cast<std::size_t>(r)]);
+    }
+    const PointRay left_out = rays[static_cast<std::size_t>(worst)];
+    const std::optional<TriangulatedPoint> without =
+        TriangulateRays(rig, w.scratch_rays, point.min_rays, options, /*refine=*/true);
+    if (!without || without->ray_count != static_cast<int>(w.scratch_rays.size())) continue;
+    const double left_out_px = MeasureRay(rig, left_out, without->p_in_world).reprojection_px;
+    if (left_out_px > kOutlierPx &&
+        left_out_px > kOutlierRatio * std::max(without->reprojection_rms_px, kNoiseFloorPx)) {
+      SetPoint(w, i, *without, w.scratch_rays, point.prediction, point.min_rays);
+      w.owner[static_cast<std::size_t>(left_out.blob)] = static_cast<int>(i);  // still explained by this point
+    }
+  }
+}
+
 }  // namespace
 
 FramePoints ReconstructFrame(const PreparedRig& rig, std::span<const core::CameraFrame> frames,
@@ -395,6 +440,7 @@ FramePoints ReconstructFrame(const PreparedRig& rig, std::span<const core::Camer
   FindCandidates(rig, options, w);
   AcceptCandidates(rig, options, w);
   ReassignBlobs(rig, options, w);
+  DropOutlyingRays(rig, options, w);
   out.points.reserve(w.accepted.size());
   for (const Workspace::Accepted& point : w.accepted) {
     out.points.push_back(w.blobs.MakePoint(point.point, RaysOf(w, point), point.prediction));

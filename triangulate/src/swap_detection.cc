@@ -14,7 +14,8 @@ constexpr double kSpreadFloorM = 0.002;
 enum class FrameFit : std::uint8_t { kUnknown, kGood, kBad };
 
 // The labels a marker's distances are checked against: its segment-mates
-// (second = true), else the labels whose distance to it varies least.
+// (second = true), or for a marker alone on its segment the labels whose
+// distance to it varies least.
 std::vector<std::pair<int, bool>> SegmentMates(const LabellingTemplate& labelling_template,
                                                const LabelPairModel& model, int marker) {
   std::vector<int> mates;
@@ -27,9 +28,10 @@ std::vector<std::pair<int, bool>> SegmentMates(const LabellingTemplate& labellin
   if (mates.size() > static_cast<std::size_t>(kMaxPartners)) mates.resize(kMaxPartners);
   std::vector<std::pair<int, bool>> result;
   for (const int mate : mates) result.push_back({mate, true});
+  if (!result.empty()) return result;
   for (const int partner : model.Partners(marker)) {
     if (result.size() >= static_cast<std::size_t>(kMinPartners)) break;
-    if (std::find(mates.begin(), mates.end(), partner) == mates.end()) result.push_back({partner, false});
+    result.push_back({partner, false});
   }
   return result;
 }
@@ -58,11 +60,10 @@ std::vector<FrameFit> FrameFits(const LabelPairModel& model, const LabellingOpti
     }
     if (z.empty()) continue;
     std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
-    // With an even count the lower middle decides, so one broken partner of
-    // two does not condemn the track.
-    const double median = z.size() % 2 == 1 ? z[z.size() / 2]
-                                              : *std::min_element(z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2),
-                                                                  z.end());
+    // With an even count the lower middle decides, so that one broken
+    // partner of two does not condemn the track.
+    const auto middle = z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2);
+    const double median = z.size() % 2 == 1 ? *middle : *std::max_element(z.begin(), middle);
     fits[static_cast<std::size_t>(f - first)] = median > options.swap_z ? FrameFit::kBad : FrameFit::kGood;
   }
   return fits;
@@ -80,7 +81,6 @@ std::vector<TrackCut> SplitSwappedTracks(const LabellingTemplate& labelling_temp
     const std::vector<std::pair<int, bool>> partners = SegmentMates(labelling_template, model, marker);
     if (partners.empty()) continue;
     const std::vector<FrameFit> fits = FrameFits(model, options, workspace, t, marker, partners);
-
     // Runs of bad frames (unknown frames neither break nor count), at least
     // min_swap_frames long.
     const std::int64_t first = workspace.First(t);

@@ -4,12 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include <cstdio>
-#include <cstdlib>
-#include <functional>
-#include <string>
 namespace opticap::triangulate {
-extern std::function<std::string(int)> g_debug_track_name;  // DEBUG
 namespace {
 
 constexpr int kMaxFitSamples = 24;
@@ -179,11 +174,6 @@ Fit FitCost(const LabellingWorkspace& workspace, const LabelPairModel& model, co
     fit.broken_continuity = fit.broken_continuity || (gap <= kCloseGapFrames && residual2 >= kMaxResidual2);
   }
   if (weight == 0.0) return fit;
-  if (g_debug_track_name && std::getenv("GROW_DEBUG") && g_debug_track_name(t) == std::getenv("GROW_DEBUG")) {
-    std::printf("        fit m=%d weight %.0f before %ld after %ld partners:", marker, weight, (long)before.frame, (long)after.frame);
-    for (const int partner : model.Partners(marker)) std::printf(" %d(sd %.4f)", partner, model.Pair(marker, partner).sd);
-    std::printf("\n");
-  }
   fit.cost = sum / weight;
   return fit;
 }
@@ -212,7 +202,6 @@ int GrowLabels(const LabelPairModel& model, const LabellingOptions& options, Lab
       const TrackProbe probe = ProbeTrack(workspace, t);
       double best = std::numeric_limits<double>::infinity(), second = best;
       int best_marker = -1;
-      Fit best_fit;
       for (int m = 0; m < workspace.MarkerCount(); ++m) {
         if (!workspace.LabelFree(m, workspace.First(t), workspace.End(t))) continue;
         const Fit fit = FitCost(workspace, model, options, t, probe, m);
@@ -220,22 +209,12 @@ int GrowLabels(const LabelPairModel& model, const LabellingOptions& options, Lab
         if (fit.broken_continuity || (fit.distances < kMinDistances && !fit.close_continuity)) continue;
         const double cost = fit.cost;
         if (cost < best) {
-          best_fit = fit;
           second = best;
           best = cost;
           best_marker = m;
         } else if (cost < second) {
           second = cost;
         }
-      }
-      if (g_debug_track_name && best_marker >= 0) {
-        int second_marker = -1; double sc = 1e300;
-        for (int m = 0; m < workspace.MarkerCount(); ++m) {
-          if (m == best_marker || !workspace.LabelFree(m, workspace.First(t), workspace.End(t))) continue;
-          const double cost = FitCost(workspace, model, options, t, probe, m).cost;
-          if (cost < sc) { sc = cost; second_marker = m; }
-        }
-        std::printf("      grow %s: best %d=%.2f second %d=%.2f\n", g_debug_track_name(t).c_str(), best_marker, best, second_marker, second);
       }
       if (best_marker < 0 || !(best <= options.accept_cost)) continue;
       if (!(second >= options.ambiguity_ratio * best || second - best >= kClearMargin)) continue;

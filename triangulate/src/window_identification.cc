@@ -12,14 +12,8 @@
 #include "track_distances.h"
 #include "track_reidentification.h"
 
-#include <cstdio>
-#include <cstdlib>
-#include <functional>
-#include <string>
 namespace opticap::triangulate {
-std::function<std::string(int)> g_debug_track_name;  // DEBUG
 namespace {
-std::string DebugName(int track) { return g_debug_track_name ? g_debug_track_name(track) : std::to_string(track); }
 
 // Costs below are sums of squared normalised residuals: 1 is a residual at
 // its tolerance.
@@ -221,17 +215,24 @@ class WindowIdentifier {
 
   // The distance between two tracks over all the frames both are measured
   // in, not only the window's: rigidity shows best over a long time.
+  // Robust (median and MAD): a part of a track that went to another marker
+  // (a swap) does not spoil it.
   DistanceStats TrackDistance(int a, int b) const {
     const std::int64_t first = std::max(workspace_.First(a), workspace_.First(b));
     const std::int64_t end = std::min(workspace_.End(a), workspace_.End(b));
-    DistanceAccumulator accumulator;
+    std::vector<double> distances;
     const std::int64_t step = std::max<std::int64_t>(1, (end - first) / kMaxPairSamples);
     for (std::int64_t f = first; f < end; f += step) {
       const TrackSample* p = workspace_.track(a).At(f);
       const TrackSample* q = workspace_.track(b).At(f);
-      if (p != nullptr && q != nullptr) accumulator.Add((p->p_in_world - q->p_in_world).norm());
+      if (p != nullptr && q != nullptr) distances.push_back((p->p_in_world - q->p_in_world).norm());
     }
-    return accumulator.Stats();
+    const RobustStats robust = RobustStatsOf(distances);
+    DistanceStats stats;
+    stats.count = robust.count;
+    stats.mean = robust.median;
+    stats.sd = robust.sd;
+    return stats;
   }
 
   int MinShared(const PointSeries& a, const PointSeries& b) const {
@@ -342,17 +343,7 @@ class WindowIdentifier {
     std::vector<std::vector<int>> cliques;
     std::vector<int> current;
     CollectCliques(pool, k, current, 0, cliques);
-    if (g_debug_track_name && std::getenv("SEED_DEBUG")) {
-      std::string want = std::getenv("SEED_DEBUG");
-      std::vector<int> members;
-      for (const int c : pool) if (want.find(DebugName(view_.candidates[c])) != std::string::npos) members.push_back(c);
-      std::printf("      seed debug %zu members:", members.size());
-      for (std::size_t a = 0; a < members.size(); ++a) for (std::size_t b = a + 1; b < members.size(); ++b)
-        std::printf(" [%s-%s rigid %d together %d sd %.4f]", DebugName(view_.candidates[members[a]]).c_str(), DebugName(view_.candidates[members[b]]).c_str(), (int)Rigid(members[a], members[b]), (int)SeenTogether(members[a], members[b]), CandidatePair(members[a], members[b]).sd);
-      std::printf("\n");
-    }
 
-    if (g_debug_track_name) std::printf("    %s: %zu cliques from %zu\n", template_.segments[segment].name.c_str(), cliques.size(), pool.size());
     // The distance pattern first (cheap), for every ordering of every
     // clique; orientation only for the cliques whose pattern fits best.
     std::vector<double> reference_log;
@@ -445,14 +436,6 @@ class WindowIdentifier {
     std::sort(fits.begin(), fits.end(), [](const CliqueFit& a, const CliqueFit& b) {
       return a.best_pattern + a.stature < b.best_pattern + b.stature;
     });
-    if (g_debug_track_name && std::getenv("SEED_DEBUG")) {
-      std::string want = std::getenv("SEED_DEBUG");
-      for (std::size_t r = 0; r < fits.size(); ++r) {
-        bool all = true;
-        for (const int c : fits[r].orderings.front().order) all = all && want.find(DebugName(view_.candidates[c])) != std::string::npos;
-        if (all) std::printf("      seed debug rank %zu of %zu: pattern %.2f stature %.2f orderings %zu\n", r, fits.size(), fits[r].best_pattern, fits[r].stature, fits[r].orderings.size());
-      }
-    }
     if (fits.size() > static_cast<std::size_t>(kOrientedCliques)) fits.resize(kOrientedCliques);
 
     // Per clique, every ordering nearly as good as its best: a shape may fit
@@ -541,7 +524,6 @@ class WindowIdentifier {
         }
         if (compared >= kMinOrientationSamples) {
           cost += kOrientationWeight * Squared(static_cast<double>(turned) / compared);
-          if (std::getenv("CONS_DEBUG")) std::printf("        cons turn %zu-%zu %d/%d\n", a, b, turned, compared);
         }
         const double reference = (groups[a].reference - groups[b].reference).norm();
         if (reference < kMinVerticalSeparationM) continue;
@@ -573,7 +555,6 @@ class WindowIdentifier {
       for (std::size_t b = a + 1; b < groups.size(); ++b) {
         if (groups[b].height_ratio > 0.0) {
           cost += Squared(std::log(groups[a].height_ratio / groups[b].height_ratio) / kHeightSpreadTolerance);
-          if (std::getenv("CONS_DEBUG")) std::printf("        cons height %zu-%zu %.3f %.3f\n", a, b, groups[a].height_ratio, groups[b].height_ratio);
         }
       }
     }
@@ -591,7 +572,6 @@ class WindowIdentifier {
     for (const Link& link : links) {
       cost += Squared((link.log_ratio - log_scale) / kSeedSpreadTolerance);
       if (link.vertical >= 0.0) cost += kOrientationWeight * Squared(1.0 - link.vertical);
-      if (std::getenv("CONS_DEBUG")) std::printf("        cons link ratio %.3f scale %.3f vertical %.2f\n", std::exp(link.log_ratio), std::exp(log_scale), link.vertical);
     }
     if (!known) {
       const double clamped = std::clamp(scale, options_.min_scale, options_.max_scale);
@@ -685,15 +665,6 @@ class WindowIdentifier {
       }
       candidates.push_back(std::move(all));
     }
-    if (g_debug_track_name) {
-      for (std::size_t p = 0; p < tier.size(); ++p) {
-        for (const SeedCandidate& c : candidates[p]) {
-          std::printf("      cand %s cost %.2f scale %.2f:", template_.segments[tier[p]].name.c_str(), c.cost, c.own_scale);
-          for (std::size_t k = 0; k < c.candidates.size(); ++k) std::printf(" %s", DebugName(view_.candidates[c.candidates[k]]).c_str());
-          std::printf("\n");
-        }
-      }
-    }
 
     // Every combination of one candidate (or none) per seed of the tier, no
     // track used twice.
@@ -743,20 +714,6 @@ class WindowIdentifier {
     };
     search(search, 0);
 
-    if (g_debug_track_name) {
-      std::printf("    seeds cost %.2f scale %.3f:", best_cost, best_scale);
-      for (std::size_t p = 0; p < tier.size(); ++p) {
-        std::printf(" [%s", template_.segments[tier[p]].name.c_str());
-        if (!best_choice.empty() && best_choice[p] >= 0) {
-          const SeedCandidate& c = candidates[p][best_choice[p]];
-          std::printf(" cost %.2f", c.cost);
-          for (std::size_t k = 0; k < c.candidates.size(); ++k)
-            std::printf(" %s<-%s", template_.names[geometry_.seed_markers[tier[p]][k]].c_str(), DebugName(view_.candidates[c.candidates[k]]).c_str());
-        }
-        std::printf("]");
-      }
-      std::printf("\n");
-    }
     bool any = false;
     for (std::size_t p = 0; p < tier.size(); ++p) {
       if (best_choice.empty() || best_choice[p] < 0) continue;
@@ -819,8 +776,6 @@ class WindowIdentifier {
           }
           auto placement = FitSegmentPlacement(reference, observed, scale_, false);
           if (!placement) continue;
-          if (g_debug_track_name && std::getenv("PLACE_DEBUG") && template_.segments[s].name == std::getenv("PLACE_DEBUG") && i % 10 == 0)
-            std::printf("        place %s i=%zu pass %d points %zu rms %.4f\n", template_.segments[s].name.c_str(), i, pass, reference.size(), placement->rms_m);
           placements_[s][i] = std::move(placement);
           level[s][i] = pass;
           placed_any = true;
@@ -1211,13 +1166,6 @@ class WindowIdentifier {
       if (options[i].size() > static_cast<std::size_t>(kCandidatesPerMarker)) options[i].resize(kCandidatesPerMarker);
     }
 
-    if (g_debug_track_name && std::getenv("LABEL_DEBUG_SEGMENT") && template_.segments[segment].name == std::getenv("LABEL_DEBUG_SEGMENT")) {
-      for (std::size_t i = 0; i < k; ++i) {
-        std::printf("      %s:", template_.names[result.markers[i]].c_str());
-        for (const auto& [cost, c] : options[i]) std::printf(" %s=%.2f", DebugName(view_.candidates[c]).c_str(), cost);
-        std::printf("\n");
-      }
-    }
     // The best assignment, and the best one that gives one of its tracks
     // another marker: too close a rival leaves the segment for later.
     std::vector<int> chosen(k, -1);
@@ -1269,8 +1217,6 @@ class WindowIdentifier {
       }
       if (conflicts) rival = std::min(rival, total);
     }
-    if (g_debug_track_name && std::getenv("LABEL_DEBUG_SEGMENT") && template_.segments[segment].name == std::getenv("LABEL_DEBUG_SEGMENT"))
-      std::printf("      best %.2f rival %.2f\n", best->first, rival);
     if (rival - best->first < kAmbiguityMargin) return result;
     result.chosen = best->second;
     const auto assigned = static_cast<double>(std::count_if(result.chosen.begin(), result.chosen.end(),
@@ -1293,13 +1239,6 @@ class WindowIdentifier {
       for (int s = 0; s < template_.SegmentCount(); ++s) {
         SegmentChoice choice = BestAssignment(s);
         if (choice.score < best.score) best = std::move(choice);
-      }
-      if (g_debug_track_name && best.segment >= 0) {
-        std::printf("    walk %s score %.2f:", template_.segments[best.segment].name.c_str(), best.score);
-        for (std::size_t k = 0; k < best.markers.size(); ++k)
-          std::printf(" %s<-%s", template_.names[best.markers[k]].c_str(),
-                      best.chosen[k] >= 0 ? DebugName(view_.candidates[best.chosen[k]]).c_str() : "-");
-        std::printf("\n");
       }
       if (best.segment < 0 || !(best.score <= kMaxSegmentCost)) break;
       for (std::size_t k = 0; k < best.markers.size(); ++k) {
@@ -1352,8 +1291,11 @@ std::optional<IdentificationWindow> ChooseIdentificationWindow(const LabellingWo
   for (std::int64_t start = 0;; start += step) {
     start = std::min(start, frames - length);
     const IdentificationWindow window{start, start + length};
-    const bool free = std::none_of(used.begin(), used.end(),
-                                   [&](const IdentificationWindow& other) { return Overlaps(window, other); });
+    // A window may overlap one used before by less than half its length.
+    const bool free = std::none_of(used.begin(), used.end(), [&](const IdentificationWindow& other) {
+      return Overlaps(window, other) &&
+             2 * (std::min(window.end, other.end) - std::max(window.first, other.first)) >= length;
+    });
     if (free) {
       int unlabelled = 0, labelled = 0;
       double motion = 0.0;

@@ -20,6 +20,10 @@
 //     from a camera takes the blob nearest its projection there when that
 //     blob is free or fits it better than the point using it (which must
 //     keep enough rays).
+//  4. a point with four or more rays leaves out its worst ray when that
+//     ray, judged against the point solved from the others, is off by more
+//     than 0.8 px and four times their RMS error (a blob of two touching
+//     markers the detector did not flag).
 // Each blob serves one point, a blob flagged merged (two touching markers)
 // two. Every point is refined by Gauss-Newton on the reprojection error with
 // the full camera model (point_triangulation.h).
