@@ -1,24 +1,23 @@
 // Blob detection on the default walk's 1280×1024 Mono8 frames (8 cameras,
 // 41 markers, noise, ghosts; synthetic/scene.h): DetectBlobs against the
 // OpenCV pipeline cv::threshold + cv::connectedComponentsWithStats +
-// cv::moments of each component's intensity-weighted ROI, in the same run,
+// cv::moments of each component's intensity-weighted ROI
+// (OpenCvBlobCentroids, detect/src/opencv_blob_baseline.h), in the same run,
 // on the same frames, with the camera threshold (the default scene) and on
 // raw frames (camera_threshold = 0, every pixel noisy). Goal: DetectBlobs
 // >= 3× faster than the OpenCV pipeline. With ring_px = 0 and the same
 // threshold, dark level and size limits, the two give the same centroids
-// (detect/src/blob_detector_opencv_test.cc).
+// (detect/src/blob_detector_opencv_test.cc, which checks this routine).
 //
 // usage: blob_detect_bench [--benchmark_*]
 
-#include <cmath>
 #include <memory>
-#include <numbers>
 #include <vector>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "baseline_ratio.h"
+#include "opencv_blob_baseline.h"
 #include "opticap/core/image.h"
 #include "opticap/detect/blob_detector.h"
 #include "opticap/synthetic/ghosts.h"
@@ -83,31 +82,6 @@ detect::BlobDetectorOptions BenchOptions(int ring_px) {
   return options;
 }
 
-// The OpenCV pipeline: the same threshold, dark level and size limits.
-std::size_t OpenCvBlobs(const Image& image, const detect::BlobDetectorOptions& options,
-                        std::vector<Eigen::Vector2d>& centroids_px) {
-  const int level = static_cast<int>(std::ceil(options.threshold * 255 - 1e-9));
-  const double dark = options.background_level * 255;
-  const double min_area = std::numbers::pi * 0.25 * options.min_diameter_px * options.min_diameter_px;
-  const double max_area = std::numbers::pi * 0.25 * options.max_diameter_px * options.max_diameter_px;
-  const cv::Mat mat(image.Height(), image.Width(), CV_8UC1, const_cast<std::uint8_t*>(image.Bytes().data()));
-  cv::Mat binary, labels, stats, centroids, weights;
-  cv::threshold(mat, binary, level - 1, 255, cv::THRESH_BINARY);
-  const int count = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
-  centroids_px.clear();
-  for (int i = 1; i < count; ++i) {
-    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (area < min_area || area > max_area) continue;
-    const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
-    mat(box).convertTo(weights, CV_64F, 1.0, -dark);
-    weights.setTo(0.0, labels(box) != i);
-    const cv::Moments m = cv::moments(weights);
-    centroids_px.emplace_back(box.x + m.m10 / m.m00, box.y + m.m01 / m.m00);
-  }
-  return centroids_px.size();
-}
-
 // state.range(0): 1 with the camera threshold, 0 raw frames.
 void BM_DetectBlobs(benchmark::State& state) {
   const std::vector<Image>& frames = Frames(state.range(0) != 0);
@@ -137,7 +111,7 @@ void BM_OpenCvBlobs(benchmark::State& state) {
   std::vector<Eigen::Vector2d> centroids_px;
   std::size_t index = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(OpenCvBlobs(frames[index++ % frames.size()], options, centroids_px));
+    detect::OpenCvBlobCentroids(frames[index++ % frames.size()], options, centroids_px);
     benchmark::DoNotOptimize(centroids_px.data());
   }
   state.SetItemsProcessed(state.iterations());

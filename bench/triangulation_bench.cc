@@ -27,14 +27,9 @@
 #include "baseline_ratio.h"
 #include "opticap/core/observation.h"
 #include "opticap/core/rig.h"
-#include "opticap/synthetic/ghosts.h"
-#include "opticap/synthetic/procedural_motion.h"
 #include "opticap/synthetic/rig_generator.h"
-#include "opticap/synthetic/scene.h"
 #include "opticap/synthetic/seeded_random.h"
-#include "opticap/synthetic/subject.h"
-#include "opticap/synthetic/subject_pose.h"
-#include "opticap/synthetic/visibility.h"
+#include "synthetic_takes.h"
 #include "opticap/triangulate/brute_force_reconstruct.h"
 #include "opticap/triangulate/prepared_rig.h"
 #include "opticap/triangulate/reconstruct_frame.h"
@@ -46,60 +41,19 @@ namespace triangulate = opticap::triangulate;
 using opticap::core::CameraFrame;
 using opticap::core::Rig;
 
-constexpr double kNoisePx = 0.03;
-
 struct BenchFrames {
   Rig rig;
   std::vector<std::vector<CameraFrame>> frames;        // [frame][camera]
   std::vector<std::vector<Eigen::Vector3d>> predictions;  // [frame][marker]
 };
 
-void AddCentroid(const opticap::core::Camera& camera, const Eigen::Vector2d& pixel, synthetic::SeededRandom& random,
-                 CameraFrame& frame) {
-  opticap::core::Centroid centroid;
-  centroid.position_px = pixel + kNoisePx * Eigen::Vector2d(random.Normal(), random.Normal());
-  centroid.diameter_px = 5.0;
-  centroid.intensity = 1000.0;
-  if (camera.InImage(centroid.position_px)) frame.centroids.push_back(centroid);
-}
-
 BenchFrames MakeWalk() {
-  const synthetic::Scene scene = synthetic::BuiltInScene("walk");
+  opticap::bench::SyntheticTake take = opticap::bench::MakeWalkTake({.frame_count = 122, .first_frame = 2});
   BenchFrames out;
-  out.rig = synthetic::SceneRig(scene);
-  const synthetic::Subject subject = synthetic::MakeCmu41Subject(scene.subject);
-  synthetic::ProceduralMotionOptions motion_options = scene.motion.procedural;
-  motion_options.frame_count = 122;
-  const opticap::core::Motion motion = synthetic::MakeProceduralMotion(subject, motion_options);
-  synthetic::SeededRandom random(scene.seed);
-  std::vector<std::vector<Eigen::Vector3d>> markers;
-  for (const opticap::core::Pose& pose : motion.frames) {
-    markers.push_back(synthetic::PoseSubject(subject, pose).markers_in_world);
-  }
-  for (std::size_t f = 2; f < motion.frames.size(); ++f) {
-    const synthetic::PosedSubject posed = synthetic::PoseSubject(subject, motion.frames[f]);
-    std::vector<synthetic::MarkerSphere> spheres;
-    for (const Eigen::Vector3d& p : markers[f]) spheres.push_back({p, 0.5 * scene.marker_diameter_m, 1.0});
-    std::vector<CameraFrame> frames;
-    for (std::size_t c = 0; c < out.rig.cameras.size(); ++c) {
-      const opticap::core::Camera& camera = out.rig.cameras[c];
-      CameraFrame frame;
-      frame.camera = camera.id;
-      frame.frame = static_cast<std::int64_t>(f);
-      const auto visibility = synthetic::ComputeVisibility(camera, spheres, posed.capsules_in_world, scene.visibility);
-      for (std::size_t m = 0; m < spheres.size(); ++m) {
-        if (visibility[m] == synthetic::MarkerVisibility::kVisible) {
-          AddCentroid(camera, *camera.ProjectToPixel(spheres[m].p_in_world), random, frame);
-        }
-      }
-      for (const synthetic::GhostSpot& ghost : synthetic::GhostSpotsAt(scene.ghosts, static_cast<int>(c),
-                                                                       camera.image_size,
-                                                                       static_cast<std::int64_t>(f), scene.seed)) {
-        AddCentroid(camera, ghost.centre_px, random, frame);
-      }
-      frames.push_back(std::move(frame));
-    }
-    out.frames.push_back(std::move(frames));
+  out.rig = std::move(take.rig);
+  out.frames = std::move(take.frames);
+  const auto& markers = take.markers_in_world;
+  for (std::size_t f = 2; f < markers.size(); ++f) {
     std::vector<Eigen::Vector3d> predicted;
     for (std::size_t m = 0; m < markers[f].size(); ++m) {
       predicted.push_back(2.0 * markers[f - 1][m] - markers[f - 2][m]);  // constant velocity
@@ -117,25 +71,8 @@ BenchFrames MakeScaling(int marker_count, int camera_count) {
   synthetic::SeededRandom random(static_cast<std::uint64_t>(marker_count * 1000 + camera_count));
   constexpr int kFrames = 8;
   for (int f = 0; f < kFrames; ++f) {
-    std::vector<Eigen::Vector3d> points;
-    while (static_cast<int>(points.size()) < marker_count) {
-      const Eigen::Vector3d p(random.Uniform(-1.0, 1.0), random.Uniform(-1.0, 1.0), random.Uniform(0.0, 2.0));
-      bool far = true;
-      for (const Eigen::Vector3d& q : points) far = far && (p - q).norm() >= 0.03;
-      if (far) points.push_back(p);
-    }
-    std::vector<CameraFrame> frames;
-    for (const opticap::core::Camera& camera : out.rig.cameras) {
-      CameraFrame frame;
-      frame.camera = camera.id;
-      frame.frame = f;
-      for (const Eigen::Vector3d& p : points) {
-        const auto pixel = camera.ProjectToPixel(p);
-        if (pixel && camera.InImage(*pixel)) AddCentroid(camera, *pixel, random, frame);
-      }
-      frames.push_back(std::move(frame));
-    }
-    out.frames.push_back(std::move(frames));
+    const std::vector<Eigen::Vector3d> points = opticap::bench::RandomPointsInCube(marker_count, random);
+    out.frames.push_back(opticap::bench::ObserveWithoutOcclusion(out.rig, points, f, random));
     std::vector<Eigen::Vector3d> predicted;
     for (const Eigen::Vector3d& p : points) {
       predicted.push_back(p + 0.002 * Eigen::Vector3d(random.Normal(), random.Normal(), random.Normal()));

@@ -71,11 +71,11 @@ CameraMatch MatchCameras(const core::Rig& rig, const fs::path& rig_path,
   CameraMatch match;
   const int rig_count = static_cast<int>(rig.cameras.size());
   const int recording_count = static_cast<int>(header.cameras.size());
-  bool by_name = true;
+  const io::ObservationRecordingCamera* unknown = nullptr;  // the first recording camera the rig does not name
   for (const io::ObservationRecordingCamera& camera : header.cameras) {
-    if (rig.Find(camera.name) == nullptr) by_name = false;
+    if (unknown == nullptr && rig.Find(camera.name) == nullptr) unknown = &camera;
   }
-  if (by_name) {
+  if (unknown == nullptr) {
     for (const io::ObservationRecordingCamera& camera : header.cameras) {
       match.rig_of_recording.push_back(rig.Find(camera.name)->id.value());
     }
@@ -93,8 +93,8 @@ CameraMatch MatchCameras(const core::Rig& rig, const fs::path& rig_path,
                              "; cameras matched by order");
   } else {
     throw core::FileError(obs_path, "has " + std::to_string(recording_count) + " cameras, the rig " +
-                                        rig_path.string() + " " + std::to_string(rig_count) +
-                                        ", and their names do not match");
+                                        rig_path.string() + " has " + std::to_string(rig_count) + ", and camera " +
+                                        unknown->name + " of the recording is not in the rig");
   }
   for (int i = 0; i < recording_count; ++i) {
     const io::ObservationRecordingCamera& recorded = header.cameras[static_cast<std::size_t>(i)];
@@ -148,10 +148,14 @@ void PrintGapFillSummary(const triangulate::GapFillReport& report, int max_gap_f
   std::printf("\n");
 }
 
-nlohmann::ordered_json ReportJson(const triangulate::TakeReconstructionReport& report, double seconds) {
+// `missing_records`: (camera, frame) pairs the recording has no record
+// for, which the reconstruction took as dropped.
+nlohmann::ordered_json ReportJson(const triangulate::TakeReconstructionReport& report, std::int64_t missing_records,
+                                  double seconds) {
   nlohmann::ordered_json out;
   out["frames"] = report.frames;
   out["cameras"] = report.camera_count;
+  out["missing_camera_records"] = missing_records;
   out["markers"] = report.markers;
   out["labelled_markers"] = report.labelled_markers;
   out["measured_samples"] = report.measured_samples;
@@ -273,7 +277,7 @@ int RunReconstruct(const std::vector<std::string>& args) {
               seconds > 0.0 ? static_cast<double>(report.frames) / seconds : 0.0);
   std::printf("written to:     %s\n", out_path->c_str());
   if (const auto report_path = command_line.Value("--report")) {
-    const nlohmann::ordered_json json = ReportJson(report, seconds);
+    const nlohmann::ordered_json json = ReportJson(report, frame_reader.Stats().missing_records, seconds);
     io::WriteFileAtomically(*report_path, [&](std::ostream& stream) { stream << json.dump(2) << "\n"; });
     std::printf("report:         %s\n", report_path->c_str());
   }

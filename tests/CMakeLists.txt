@@ -19,6 +19,7 @@ opticap_add_cli_test(cli_rig_test opticap::synthetic opticap::io)
 opticap_add_cli_test(cli_toml_info_test opticap::io)
 opticap_add_cli_test(cli_synth_test opticap::io)
 opticap_add_cli_test(cli_detect_test opticap::io)
+opticap_add_cli_test(cli_reconstruct_test opticap::synthetic opticap::io)
 
 # core::Camera's projection against cv::projectPoints.
 opticap_add_test(tests projection_opencv_test SOURCES projection_opencv_test.cc

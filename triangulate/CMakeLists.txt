@@ -39,6 +39,10 @@ opticap_add_test(triangulate brute_force_reconstruct_test SOURCES src/brute_forc
 opticap_add_test(triangulate min_cost_assignment_test SOURCES src/min_cost_assignment_test.cc DEPS opticap::triangulate)
 opticap_add_test(triangulate tracker_test SOURCES src/tracker_test.cc DEPS opticap::triangulate)
 opticap_add_test(triangulate gap_filling_test SOURCES src/gap_filling_test.cc DEPS opticap::triangulate)
+opticap_add_test(triangulate take_reconstruction_test SOURCES src/take_reconstruction_test.cc src/test_ring_rig.cc
+                 DEPS opticap::triangulate)
+opticap_add_test(triangulate take_reconstruction_bad_input_test SOURCES src/take_reconstruction_bad_input_test.cc
+                 src/test_ring_rig.cc DEPS opticap::triangulate)
 
 # Labelling: template, synthetic walks, swaps.
 opticap_add_test(triangulate labelling_test SOURCES src/labelling_test.cc src/labelling_test_support.cc

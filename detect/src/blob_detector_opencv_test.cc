@@ -1,19 +1,19 @@
 // DetectBlobs against OpenCV's threshold + connectedComponentsWithStats +
-// per-component intensity-weighted moments on the default walk's frames:
-// with the same threshold, the same dark level, no ring and nothing rejected
-// but by size, both give the same blobs (the pipeline that
-// bench/blob_detect_bench.cc times against DetectBlobs).
+// per-component intensity-weighted moments (OpenCvBlobCentroids,
+// opencv_blob_baseline.h) on the default walk's frames: with the same
+// threshold, the same dark level, no ring and nothing rejected but by size,
+// both give the same blobs. bench/blob_detect_bench.cc times the same
+// routine against DetectBlobs.
 
-#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <memory>
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
+#include "opencv_blob_baseline.h"
+#include "opticap/core/error.h"
 #include "opticap/core/image.h"
 #include "opticap/detect/blob_detector.h"
 #include "opticap/synthetic/ghosts.h"
@@ -28,29 +28,6 @@
 namespace opticap::detect {
 namespace {
 
-// Centroids of the Mono8 image's 8-connected components of pixels >= level
-// whose area lies in [min_area, max_area], weighted by grey level − dark.
-std::vector<Eigen::Vector2d> OpenCvCentroids(const core::Image& image, int level, double dark, double min_area,
-                                             double max_area) {
-  const cv::Mat mat(image.Height(), image.Width(), CV_8UC1, const_cast<std::uint8_t*>(image.Bytes().data()));
-  cv::Mat binary, labels, stats, centroids;
-  cv::threshold(mat, binary, level - 1, 255, cv::THRESH_BINARY);
-  const int count = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
-  std::vector<Eigen::Vector2d> result;
-  cv::Mat weights;
-  for (int i = 1; i < count; ++i) {
-    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (area < min_area || area > max_area) continue;
-    const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
-    mat(box).convertTo(weights, CV_64F, 1.0, -dark);
-    weights.setTo(0.0, labels(box) != i);
-    const cv::Moments m = cv::moments(weights);
-    result.emplace_back(box.x + m.m10 / m.m00, box.y + m.m01 / m.m00);
-  }
-  return result;
-}
-
 TEST(BlobDetectorOpenCv, SameBlobsAsOpenCvOnTheWalk) {
   const synthetic::Scene scene = synthetic::BuiltInScene("walk");
   const core::Rig rig = synthetic::SceneRig(scene);
@@ -61,10 +38,7 @@ TEST(BlobDetectorOpenCv, SameBlobsAsOpenCvOnTheWalk) {
   options.ring_px = 0;
   options.min_roundness = 0.0;
   options.split_merged = false;
-  const int level = static_cast<int>(std::ceil(options.threshold * 255 - 1e-9));
-  const double dark = options.background_level * 255;
-  const double min_area = std::numbers::pi * 0.25 * options.min_diameter_px * options.min_diameter_px;
-  const double max_area = std::numbers::pi * 0.25 * options.max_diameter_px * options.max_diameter_px;
+  std::vector<Eigen::Vector2d> theirs;
   int compared = 0;
   for (const double camera_threshold : {scene.imaging.camera_threshold, 0.0}) {
     synthetic::ImagingOptions imaging = scene.imaging;
@@ -87,7 +61,7 @@ TEST(BlobDetectorOpenCv, SameBlobsAsOpenCvOnTheWalk) {
         synthetic::DrawSpots(ghosts, imaging, image);
         synthetic::ApplyCameraThreshold(imaging, image);
         const std::vector<core::Centroid> ours = DetectBlobs(image, options);
-        const std::vector<Eigen::Vector2d> theirs = OpenCvCentroids(image, level, dark, min_area, max_area);
+        OpenCvBlobCentroids(image, options, theirs);
         ASSERT_EQ(ours.size(), theirs.size()) << "camera " << c << " frame " << frame;
         for (const core::Centroid& blob : ours) {
           double best = std::numeric_limits<double>::infinity();
@@ -100,6 +74,24 @@ TEST(BlobDetectorOpenCv, SameBlobsAsOpenCvOnTheWalk) {
   }
   std::printf("compared %d blobs with OpenCV\n", compared);
   EXPECT_GT(compared, 500);
+}
+
+TEST(BlobDetectorOpenCv, BaselineNeedsAFixedThresholdAndAGivenDarkLevel) {
+  const core::Image image(core::ImageSize{8, 8}, core::PixelFormat::kMono8);
+  std::vector<Eigen::Vector2d> centroids_px;
+  BlobDetectorOptions options;
+  options.background_level = 0.0;
+  EXPECT_NO_THROW(OpenCvBlobCentroids(image, options, centroids_px));
+  EXPECT_TRUE(centroids_px.empty());
+  options.background_level = -1.0;  // estimated by DetectBlobs, not by the baseline
+  EXPECT_THROW(OpenCvBlobCentroids(image, options, centroids_px), core::Error);
+  options.background_level = 0.0;
+  options.threshold_mode = ThresholdMode::kLocalBackground;
+  EXPECT_THROW(OpenCvBlobCentroids(image, options, centroids_px), core::Error);
+  options.threshold_mode = ThresholdMode::kFixed;
+  EXPECT_THROW(OpenCvBlobCentroids(core::Image(core::ImageSize{8, 8}, core::PixelFormat::kMono16), options,
+                                   centroids_px),
+               core::Error);
 }
 
 }  // namespace

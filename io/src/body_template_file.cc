@@ -89,6 +89,37 @@ std::string ReadName(const TomlTableReader& reader, std::string_view key, bool m
   return name;
 }
 
+// " (line N)", the line of `key` in `table`, or "" when the parser did not
+// record one: for messages that point at two places in a file.
+std::string AtLine(const toml::table& table, std::string_view key) {
+  const toml::node* node = table.get(key);
+  if (node == nullptr || node->source().begin.line == 0) return "";
+  std::string text = " (line ";
+  text += std::to_string(node->source().begin.line);
+  text += ')';
+  return text;
+}
+
+// Adds the name of tables[index] (of the array of tables `array`, read by
+// `reader`) to `names`; fails, naming both entries and their lines, when an
+// earlier entry has it.
+void AddUniqueName(std::map<std::string, std::size_t, std::less<>>& names, const std::string& name,
+                   std::string_view array, const std::vector<const toml::table*>& tables, std::size_t index,
+                   const TomlTableReader& reader) {
+  const auto [at, inserted] = names.emplace(name, index);
+  if (inserted) return;
+  std::string problem = SingleQuoted(name);
+  problem += AtLine(*tables[index], "name");
+  problem += " is the name of ";
+  problem += array;
+  problem += '[';
+  problem += std::to_string(at->second);
+  problem += ']';
+  problem += AtLine(*tables[at->second], "name");
+  problem += " too";
+  reader.Fail("name", problem);
+}
+
 Eigen::Vector3d ReadVector(const TomlTableReader& reader, std::string_view key, const toml::node& node) {
   const std::vector<double> values = reader.Numbers(key, node, {3});
   return {values[0], values[1], values[2]};
@@ -236,11 +267,7 @@ std::map<std::string, std::size_t, std::less<>> JointNames(const std::filesystem
   std::map<std::string, std::size_t, std::less<>> names;
   for (std::size_t i = 0; i < tables.size(); ++i) {
     const TomlTableReader reader(path, EntryPrefix("joints", i), *tables[i]);
-    const std::string name = ReadName(reader, "name");
-    const auto [at, inserted] = names.emplace(name, i);
-    if (!inserted) {
-      reader.Fail("name", SingleQuoted(name) + " is the name of joints[" + std::to_string(at->second) + "] too");
-    }
+    AddUniqueName(names, ReadName(reader, "name"), "joints", tables, i, reader);
   }
   return names;
 }
@@ -304,11 +331,7 @@ core::MarkerSet ReadMarkers(const std::filesystem::path& path, const toml::table
     marker.name = ReadName(TomlTableReader(path, EntryPrefix("markers", i), *tables[i]), "name");
     const TomlTableReader reader(path, EntryPrefix("markers", i, marker.name), *tables[i]);
     reader.RejectUnknownKeys({"name", "joint", "offset_m", "weight"});
-    const auto [at, inserted] = names.emplace(marker.name, i);
-    if (!inserted) {
-      reader.Fail("name",
-                  SingleQuoted(marker.name) + " is the name of markers[" + std::to_string(at->second) + "] too");
-    }
+    AddUniqueName(names, marker.name, "markers", tables, i, reader);
     marker.joint = JointOf(reader, skeleton);
     marker.offset_in_joint = ReadPosition(reader, "offset_m");
     if (const toml::node* weight = reader.Find("weight")) {

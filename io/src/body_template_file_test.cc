@@ -284,10 +284,11 @@ TEST(BodyTemplateFile, ParentsMustBeKnownAndComeFirst) {
 
 TEST(BodyTemplateFile, NamesMustBeUniqueAndMarkersOnKnownJoints) {
   const std::string head = std::string(kHeader) + kRoot + Joint("Spine", "Root");
-  EXPECT_EQ(ReadError(head + Joint("Spine", "Root")), "joints[2] name: 'Spine' is the name of joints[1] too");
+  EXPECT_EQ(ReadError(head + Joint("Spine", "Root")),
+            "joints[2] name: 'Spine' (line 19) is the name of joints[1] (line 13) too");
   EXPECT_EQ(ReadError(head + Joint("", "Root")), "joints[2] name: is empty");
   EXPECT_EQ(ReadError(head + Marker("C7", "Spine") + Marker("C7", "Root")),
-            "markers[1] (C7) name: 'C7' is the name of markers[0] too");
+            "markers[1] (C7) name: 'C7' (line 24) is the name of markers[0] (line 19) too");
   EXPECT_EQ(ReadError(head + Marker("C7", "Neck")), "markers[0] (C7) joint: 'Neck' is no joint of the template");
   EXPECT_EQ(ReadError(head + "\n[[capsules]]\njoint = \"Neck\"\na_m = [0, 0, 0]\nb_m = [0, 0, 0.1]\nradius_m = 0.1\n"),
             "capsules[0] joint: 'Neck' is no joint of the template");

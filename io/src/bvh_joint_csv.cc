@@ -1,35 +1,14 @@
 #include "opticap/io/bvh_joint_csv.h"
 
-#include <charconv>
 #include <string>
-#include <string_view>
 #include <vector>
 
+#include "csv_text.h"
 #include "opticap/core/forward_kinematics.h"
 #include "opticap/io/atomic_file.h"
 #include "opticap/io/bvh_motion.h"
 
 namespace opticap::io {
-namespace {
-
-std::string CsvField(const std::string& text) {
-  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (const char c : text) {
-    if (c == '"') quoted.push_back('"');
-    quoted.push_back(c);
-  }
-  quoted.push_back('"');
-  return quoted;
-}
-
-void AppendNumber(std::string& line, double value) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value + 0.0);
-  line.append(buffer, result.ptr);
-}
-
-}  // namespace
 
 void WriteBvhJointPositionsCsv(const BvhFile& file, std::ostream& stream) {
   const BvhImportOptions as_written = BvhImportOptions::AsWritten();
@@ -50,7 +29,8 @@ void WriteBvhJointPositionsCsv(const BvhFile& file, std::ostream& stream) {
       line += names[j];
       for (int i = 0; i < 3; ++i) {
         line.push_back(',');
-        AppendNumber(line, world.joint_in_world[j][i]);
+        // + 0.0 writes a negative zero as "0".
+        AppendNumber(line, world.joint_in_world[j][i] + 0.0);
       }
       line.push_back('\n');
       stream.write(line.data(), static_cast<std::streamsize>(line.size()));

@@ -1,6 +1,7 @@
 #include "opticap/io/bvh_joint_csv.h"
 
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 #include <string>
@@ -64,6 +65,25 @@ TEST(BvhJointCsv, OneRowPerJointAndFrameInFileUnits) {
       EXPECT_EQ(Number(field), positions[j][i]) << "not written to full precision: " << line;
     }
   }
+}
+
+// A root at (-0, -0, -0) with a child whose name holds a quote: the CSV
+// writes the zeros as "0" (not "-0"), quotes the name with the quote
+// doubled, and writes 0.1 as "0.1", which reads back to the same double.
+TEST(BvhJointCsv, NegativeZeroAndQuotedNamesRoundTrip) {
+  const BvhFile file = ReadBvhFromString(
+      "HIERARCHY\nROOT R\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n"
+      " JOINT Le\"g\n {\n  OFFSET 0.1 -0.25 0\n  CHANNELS 0\n  End Site\n  {\n   OFFSET 0 0 0\n  }\n }\n}\n"
+      "MOTION\nFrames: 1\nFrame Time: 0.1\n-0 -0 -0\n",
+      "zero.bvh");
+  const std::vector<Eigen::Vector3d> positions = BvhJointPositions(file, 0);
+  ASSERT_EQ(positions.size(), 3u);
+  ASSERT_TRUE(std::signbit(positions[0].x())) << "the root should sit at a negative zero";
+  EXPECT_EQ(positions[1], Eigen::Vector3d(Number("0.1"), Number("-0.25"), 0.0));
+  EXPECT_EQ(positions[2], positions[1]);
+  EXPECT_EQ(testing::TextLines(Csv(file)),
+            (std::vector<std::string>{"frame,joint,x,y,z", "0,R,0,0,0", "0,\"Le\"\"g\",0.1,-0.25,0",
+                                      "0,\"Le\"\"g/EndSite\",0.1,-0.25,0"}));
 }
 
 TEST(BvhJointCsv, WritesFiles) {

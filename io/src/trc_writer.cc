@@ -1,11 +1,10 @@
 #include "opticap/io/trc_writer.h"
 
-#include <array>
-#include <charconv>
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "csv_text.h"
 #include "opticap/core/error.h"
 #include "opticap/io/atomic_file.h"
 #include "opticap/io/c3d_trajectories.h"
@@ -13,16 +12,8 @@
 namespace opticap::io {
 namespace {
 
-// The shortest text that reads back to the same number.
-template <typename Number>
-void AppendNumber(std::string& line, Number value) {
-  std::array<char, 40> buffer{};
-  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-  line.append(buffer.data(), result.ptr);
-}
-
-template <typename Number>
-std::string NumberText(Number value) {
+// The shortest text that reads back to the same number (AppendNumber).
+std::string NumberText(double value) {
   std::string text;
   AppendNumber(text, value);
   return text;

@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <charconv>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -68,6 +70,40 @@ TEST(TrcWriter, ExactContentOfASmallFile) {
             "1\t0\t1\t2\t3\t4.5\t5\t6\t\n"
             "2\t0.02\t\t\t\t7\t8\t9\t\n"
             "3\t0.04\t10\t11\t12\t\t\t\t\n");
+}
+
+// Float samples are written as the shortest text that reads back to the
+// same float ("0.1", not the double 0.10000000149011612), the time as the
+// shortest double.
+TEST(TrcWriter, SamplesReadBackToTheSameFloats) {
+  C3dFile file = SmallFile();
+  file.header.frame_rate_hz = 30.0f;
+  file.data.points = {At(0.1f, -1e-7f, 123456.789f), At(1.0f / 3.0f, -0.0f, 3.4e38f), Missing(),
+                      At(7, 8, 9),                   At(10, 11, 12),               Missing()};
+  std::ostringstream out;
+  WriteTrc(file, out, "take.trc");
+  std::istringstream in(out.str());
+  std::string line;
+  for (int i = 0; i < 6; ++i) std::getline(in, line);  // header and empty line
+  ASSERT_TRUE(std::getline(in, line));
+  const std::vector<std::string> fields = OpenSimFields(line);
+  ASSERT_EQ(fields.size(), 8u);
+  EXPECT_EQ(fields[2], "0.1");
+  for (int k = 0; k < 6; ++k) {
+    const C3dPointSample& sample = file.data.points[static_cast<std::size_t>(k / 3)];
+    const float expected = k % 3 == 0 ? sample.x : k % 3 == 1 ? sample.y : sample.z;
+    float value = 0.0f;
+    const std::string& field = fields[static_cast<std::size_t>(2 + k)];
+    const auto [end, error] = std::from_chars(field.data(), field.data() + field.size(), value);
+    EXPECT_EQ(error, std::errc()) << field;
+    EXPECT_EQ(end, field.data() + field.size()) << field;
+    EXPECT_EQ(value, expected) << field;
+  }
+  ASSERT_TRUE(std::getline(in, line));
+  double time_s = 0.0;
+  const std::string time_text = OpenSimFields(line)[1];
+  std::from_chars(time_text.data(), time_text.data() + time_text.size(), time_s);
+  EXPECT_EQ(time_s, 1.0 / 30.0) << time_text;
 }
 
 TEST(TrcWriter, EveryDataRowHasTheFieldCountOpenSimExpects) {

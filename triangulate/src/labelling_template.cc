@@ -25,13 +25,8 @@ double MaxTurn(const core::Joint& joint) {
 
 }  // namespace
 
-std::string_view WithoutSubjectPrefix(std::string_view name) {
-  const std::size_t colon = name.rfind(':');
-  return colon == std::string_view::npos ? name : name.substr(colon + 1);
-}
-
 int LabellingTemplate::Find(std::string_view name) const {
-  const std::string_view bare = WithoutSubjectPrefix(name);
+  const std::string_view bare = core::WithoutSubjectPrefix(name);
   for (int i = 0; i < MarkerCount(); ++i) {
     if (names[i] == bare) return i;
   }
@@ -69,7 +64,7 @@ LabellingTemplate MakeLabellingTemplate(const core::Skeleton& skeleton, const co
 
   std::map<std::string, int, std::less<>> seen;
   for (const core::MarkerAttachment& marker : marker_set.markers) {
-    const std::string bare(WithoutSubjectPrefix(marker.name));
+    const std::string bare(core::WithoutSubjectPrefix(marker.name));
     if (bare.empty()) throw core::Error("labelling template: marker \"" + marker.name + "\" has an empty name");
     if (!seen.emplace(bare, result.MarkerCount()).second) {
       throw core::Error("labelling template: marker name \"" + bare + "\" is used twice");

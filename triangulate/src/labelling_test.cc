@@ -59,7 +59,8 @@ TEST(LabellingTemplate, FindsNamesWithAndWithoutSubjectPrefix) {
   EXPECT_EQ(labelling.Find("Bastian:RBAC"), labelling.Find("RBAC"));
   EXPECT_GE(labelling.Find("LFHD"), 0);
   EXPECT_EQ(labelling.Find("*0"), -1);
-  EXPECT_EQ(WithoutSubjectPrefix("a:b:C7"), "C7");
+  EXPECT_GE(labelling.Find("C7"), 0);
+  EXPECT_EQ(labelling.Find("a:b:C7"), labelling.Find("C7"));
 }
 
 TEST(LabellingTemplate, RejectsRepeatedNames) {

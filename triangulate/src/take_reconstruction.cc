@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "opticap/core/error.h"
+#include "opticap/triangulate/brute_force_reconstruct.h"
 
 namespace opticap::triangulate {
 namespace {
@@ -96,7 +97,9 @@ void TakeReconstructor::AddFrame(std::span<const core::CameraFrame> frames) {
   last_frame_ = frame;
   ++frames_;
   const std::span<const Eigen::Vector3d> predictions = tracker_.Predict(frame);
-  const FramePoints points = ReconstructFrame(rig_, frames, predictions, options_.triangulation, &workspace_);
+  const FramePoints points = options_.correspondence == FrameCorrespondence::kBruteForce
+                                 ? BruteForceReconstructFrame(rig_, frames, options_.triangulation)
+                                 : ReconstructFrame(rig_, frames, predictions, options_.triangulation, &workspace_);
   frame_stats_ += points.stats;
   tracker_.Update(points);
 }

@@ -47,10 +47,6 @@ struct LabellingTemplate {
   int Find(std::string_view name) const;
 };
 
-// `name` without the "<subject>:" prefix C3D files put before labels (the
-// text after the last ':'); `name` itself when it has none.
-std::string_view WithoutSubjectPrefix(std::string_view name);
-
 // Segments from the skeleton's movable joints, reference positions by
 // forward kinematics of the reference pose. Throws core::Error when the
 // marker set does not fit the skeleton, is empty, or names a marker twice

@@ -27,7 +27,15 @@
 
 namespace opticap::triangulate {
 
+// How each frame's points are found.
+enum class FrameCorrespondence {
+  kGuided,      // ReconstructFrame with the tracker's predictions (reconstruct_frame.h)
+  kBruteForce,  // BruteForceReconstructFrame, no predictions (brute_force_reconstruct.h):
+                // the baseline bench/reconstruction_pipeline_bench.cc measures against
+};
+
 struct TakeReconstructionOptions {
+  FrameCorrespondence correspondence = FrameCorrespondence::kGuided;
   TriangulationOptions triangulation;
   // rate_hz is replaced by the rig's frame rate when the rig has one.
   TrackerOptions tracking;
