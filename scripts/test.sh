@@ -14,8 +14,24 @@ if [ ! -d ../shared/data ]; then
   echo "note: ../shared/data is missing; real-data tests will be reported as skipped" >&2
 fi
 
+# Ninja schedules the many small targets better than make's recursion; a
+# build tree made earlier with another generator keeps it.
+generator() {
+  if [ -f "$1/CMakeCache.txt" ]; then return; fi
+  echo "-G Ninja"
+}
+# The targets a build tree defines, one per line.
+list_targets() {
+  if [ -f "$1/build.ninja" ]; then
+    ninja -C "$1" -t targets all | sed -n 's/^\([A-Za-z0-9_]*\): \(phony\|CXX_EXECUTABLE_LINKER.*\)$/\1/p'
+  else
+    cmake --build "$1" --target help | sed -n 's/^\.\.\. \([A-Za-z0-9_]*\)$/\1/p'
+  fi
+}
+
 echo "== build and test (Release)"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+# shellcheck disable=SC2046
+cmake -S . -B build $(generator build) -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build -j"$jobs" --output-on-failure --timeout 900
 
@@ -26,11 +42,12 @@ echo "== the parser, file and command-line tests under AddressSanitizer + UBSan,
 # UBSan. -O1 with line tables only keeps the build short and the reports
 # readable. The renderers' numeric unit tests run in the Release stage only,
 # to keep CI within its time.
-CXX=clang++ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+# shellcheck disable=SC2046
+CXX=clang++ cmake -S . -B build-sanitize $(generator build-sanitize) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
   -DOPTICAP_SANITIZE=ON -DOPTICAP_FUZZ=ON -DOPTICAP_BUILD_BENCH=OFF >/dev/null
-sanitize_targets=$(cmake --build build-sanitize --target help |
-  sed -n 's/^\.\.\. \(\(core\|io\|tests\)_[a-z0-9_]*\|synthetic_capture_test\|synthetic_seeded_random_test\|opticap\|[a-z0-9_]*_fuzz\)$/\1/p')
+sanitize_targets=$(list_targets build-sanitize | sort -u |
+  grep -E '^((core|io|tests)_[a-z0-9_]*|synthetic_capture_test|synthetic_seeded_random_test|opticap|[a-z0-9_]*_fuzz)$')
 # shellcheck disable=SC2086
 cmake --build build-sanitize -j"$jobs" --target $sanitize_targets
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
