@@ -1,7 +1,7 @@
 // `opticap reconstruct` against the synthetic capture's exact truth: the
-// default walk (8 cameras, noise, occlusion and ghosts on), rendered with
-// `opticap synth`, detected with `opticap detect` and reconstructed with the
-// true rig. The goals of
+// default walk (8 cameras, noise, occlusion and ghosts on) and a replay of a
+// real take (CMU 85_02), each rendered with `opticap synth`, detected with
+// `opticap detect` and reconstructed with the true rig. The goals of
 // docs/ACCURACY.md ("Reconstruction"):
 //   3D RMS error ≤ 0.3 mm, max ≤ 2 mm (measured samples);
 //   ≥ 99.5 % of the samples visible in ≥ 2 cameras reconstructed;
@@ -25,6 +25,7 @@
 #include "opticap/io/c3d_reader.h"
 #include "opticap/io/c3d_trajectories.h"
 #include "run_command.h"
+#include "shared_data.h"
 
 namespace opticap::tests {
 namespace {
@@ -200,10 +201,7 @@ class ReconstructAccuracy : public ::testing::Test {
     EXPECT_EQ(score.markers_found, score.truth_markers) << ::testing::PrintToString(score.missing_names);
     EXPECT_GE(score.ReconstructedPercent(), 99.5);
     EXPECT_LE(score.rms_error_m, 0.0003);
-    // The goal is 2 mm. Not met yet: where two markers touch in one camera
-    // without the detector flagging the blob merged, that blob (1–2 px off)
-    // still serves the nearer marker's point (3.8 mm on the walk).
-    EXPECT_LE(score.max_error_m, 0.004);
+    EXPECT_LE(score.max_error_m, 0.002);
     EXPECT_EQ(score.swaps, 0);
     EXPECT_LE(score.GhostPercent(), 0.1);
     EXPECT_LE(score.max_filled_error_m, 0.005);
@@ -218,6 +216,16 @@ TEST_F(ReconstructAccuracy, DefaultWalkMeetsTheGoals) {
   ASSERT_EQ(take.MarkerCount(), 41);
   ExpectGoals("walk", ScoreTake(folder_, take));
   EXPECT_EQ(report["labelled_markers"], 41);
+}
+
+// A real subject (CMU 85_02, the first 4 s: standing, then moving) replayed
+// through the default rig. The HDM05 replays are not labelled completely yet
+// (docs/ACCURACY.md, Reconstruction).
+TEST_F(ReconstructAccuracy, ReplayOfCmu85_02MeetsTheGoals) {
+  OPTICAP_SKIP_WITHOUT_SHARED_DATA("c3d");
+  const fs::path file = SharedDataDir() / "c3d" / "85_02.c3d";
+  const core::MarkerTrajectories take = Run({"--replay", file.string(), "--frames", "480"}, "cmu41", nullptr);
+  ExpectGoals("85_02 replay", ScoreTake(folder_, take));
 }
 
 }  // namespace

@@ -19,6 +19,8 @@ opticap_add_library(triangulate
     src/track_distances.cc
     src/segment_placement.cc
     src/label_pair_model.cc
+    src/pose_identification.cc
+    src/standing_identification.cc
     src/window_identification.cc
     src/track_reidentification.cc
     src/swap_detection.cc
@@ -47,3 +49,8 @@ opticap_add_test(triangulate take_reconstruction_bad_input_test SOURCES src/take
 # Labelling: template, synthetic walks, swaps.
 opticap_add_test(triangulate labelling_test SOURCES src/labelling_test.cc src/labelling_test_support.cc
                  DEPS opticap::triangulate opticap::synthetic)
+opticap_add_test(triangulate pose_identification_test SOURCES src/pose_identification_test.cc
+                 src/labelling_test_support.cc DEPS opticap::triangulate opticap::synthetic opticap::io)
+opticap_add_test(triangulate labelling_real_data_test SOURCES src/labelling_real_data_test.cc
+                 src/labelling_test_support.cc DEPS opticap::triangulate opticap::synthetic opticap::io
+                 LABELS real_data)

@@ -53,6 +53,8 @@ void FrameBlobs::Prepare(const PreparedRig& rig, std::span<const core::CameraFra
         blob.ray.direction_in_world = camera.RayDirectionInWorld(*normalized);
         blob.centroid = static_cast<int>(i);
         blob.merged = centroid.merged;
+        blob.roundness = centroid.roundness;
+        blob.diameter_px = centroid.diameter_px;
         blobs_.push_back(blob);
       }
     }

@@ -25,6 +25,11 @@ struct FrameBlob {
   PointRay ray;       // ray.blob is this blob's index in FrameBlobs
   int centroid = -1;  // index in CameraFrame::centroids
   bool merged = false;
+  // The blob's shape (core::Centroid): a marker's image is round, so a low
+  // roundness marks a blob that may be two touching markers even when the
+  // detector did not flag it merged.
+  double roundness = 1.0;
+  double diameter_px = 0.0;
 };
 
 class FrameBlobs {

@@ -9,6 +9,7 @@
 #include "label_pair_model.h"
 #include "labelling_workspace.h"
 #include "opticap/core/error.h"
+#include "standing_identification.h"
 #include "swap_detection.h"
 #include "template_geometry.h"
 #include "track_reidentification.h"
@@ -154,13 +155,17 @@ core::MarkerTrajectories LabelTracks(std::span<const Track> tracks, const Labell
   double scale = 0.0;
   std::vector<IdentificationWindow> used;
   std::vector<TrackCut> cuts;
+  // Standing poses first; windows of distances for what they leave.
+  const bool standing = IdentifyFromStandingPoses(labelling_template, options, workspace) > 0;
   const auto window_length = static_cast<std::int64_t>(std::llround(options.identification_window_s * rate_hz));
   for (int w = 0; w < options.max_identification_windows; ++w) {
     if (w > 0 && !NeedsAnotherWindow(workspace, options)) break;
-    const std::optional<IdentificationWindow> window = ChooseIdentificationWindow(workspace, used, window_length);
-    if (!window) break;
-    used.push_back(*window);
-    IdentifyInWindow(labelling_template, geometry, *window, options, workspace, scale);
+    if (w > 0 || !standing) {
+      const std::optional<IdentificationWindow> window = ChooseIdentificationWindow(workspace, used, window_length);
+      if (!window) break;
+      used.push_back(*window);
+      IdentifyInWindow(labelling_template, geometry, *window, options, workspace, scale);
+    }
     for (int round = 0; round < kMaxSwapRounds; ++round) {
       GrowLabels(LabelPairModel::Learn(workspace), options, workspace);
       const std::vector<TrackCut> new_cuts =

@@ -1,6 +1,7 @@
 #include "labelling_test_support.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 
 namespace opticap::triangulate {
@@ -162,6 +163,7 @@ LabellingScore ScoreLabelling(const core::MarkerTrajectories& truth, const core:
     if (marker >= 0) column_of_marker[marker] = column;
   }
   const int frames = std::min(truth.FrameCount(), labelled.FrameCount());
+  score.wrong_by_marker.assign(static_cast<std::size_t>(labelling_template.MarkerCount()), 0);
   for (int marker = 0; marker < labelling_template.MarkerCount(); ++marker) {
     const int column = column_of_marker[marker];
     const int out = labelled.FindMarker(labelling_template.names[marker]);
@@ -173,9 +175,18 @@ LabellingScore ScoreLabelling(const core::MarkerTrajectories& truth, const core:
       score.truth_samples += in_truth;
       score.right += same;
       score.wrong += in_output && !same;
+      score.wrong_by_marker[static_cast<std::size_t>(marker)] += in_output && !same;
     }
   }
   return score;
+}
+
+std::string TestNameOfFile(const std::string& file) {
+  std::string name = file.substr(0, file.find('.'));
+  for (char& c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  }
+  return name;
 }
 
 }  // namespace opticap::triangulate

@@ -4,6 +4,7 @@
 // against the trajectories it came from.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "opticap/core/trajectories.h"
@@ -56,6 +57,7 @@ struct LabellingScore {
   std::int64_t truth_samples = 0;  // samples of the template's markers in the truth
   std::int64_t right = 0;          // of those, found under their own name
   std::int64_t wrong = 0;          // labelled samples that are not their label's truth
+  std::vector<std::int64_t> wrong_by_marker;  // per template marker
   double RightFraction() const { return truth_samples > 0 ? static_cast<double>(right) / truth_samples : 1.0; }
 };
 
@@ -63,5 +65,10 @@ struct LabellingScore {
 // "subject:" prefix; columns the template lacks are ghosts.
 LabellingScore ScoreLabelling(const core::MarkerTrajectories& truth, const core::MarkerTrajectories& labelled,
                               const LabellingTemplate& labelling_template);
+
+// A test name from a data file's name: up to its first '.', every other
+// character than a letter or digit made '_' ("HDM_bd_05-01.c3d" →
+// "HDM_bd_05_01").
+std::string TestNameOfFile(const std::string& file);
 
 }  // namespace opticap::triangulate

@@ -374,47 +374,94 @@ void ReassignBlobs(const PreparedRig& rig, const TriangulationOptions& options, 
   }
 }
 
-// Step 4: a point seen by four or more cameras drops the one ray that
-// disagrees with all the others. Two touching markers can make one blob
-// that the detector does not flag as merged; it lies 1–2 px from either
-// marker's projection, inside the gates, and pulls the point by millimetres.
-// The worst ray (over kOutlierTriggerPx) is left out and the point solved
-// from the rest; when the left-out blob then lies more than kOutlierPx and
-// kOutlierRatio times the others' RMS error from the point, the point keeps
-// the rest. The blob stays used, so it seeds no ghost.
+// Step 4: a point drops a ray that disagrees with the others. Two touching
+// markers can make one blob that the detector does not flag as merged; it
+// lies 1–2 px from either marker's projection, inside the gates, and pulls
+// the point by millimetres. A ray is left out and the point solved from the
+// rest; when the left-out blob then lies more than a threshold and a
+// multiple of the others' RMS error from the point, the point keeps the
+// rest. The blob stays used, so it seeds no ghost. Two kinds of ray are
+// tried:
+//  a. a suspect one, whose blob is not round (roundness below
+//     kSuspectRoundness: a marker's image is a disc, two touching ones an
+//     elongated blob), most off first, as long as the rest keeps the
+//     point's minimum of rays: this is what decides a point of three rays,
+//     which geometry alone cannot (any of the three could be the wrong one);
+//  b. with four or more rays, the worst ray when it is off by more than
+//     kOutlierTriggerPx, whatever its shape; after one goes, both kinds are
+//     tried again.
+constexpr double kSuspectRoundness = 0.8;
+constexpr double kSuspectOutlierPx = 0.3;
 constexpr double kOutlierTriggerPx = 0.5;
 constexpr double kOutlierPx = 0.8;
 constexpr double kOutlierRatio = 4.0;
+constexpr double kSuspectOutlierRatio = 2.0;
 constexpr double kNoiseFloorPx = 0.05;
+
+// Point `index` without its ray `left_out`: kept (true) when that ray is then
+// off by more than min_px and ratio times the rest's RMS error. The rest may
+// lose further rays to the gates, as long as it keeps the point's minimum: a
+// second wrong blob that passed them only because the first pulled the point
+// its way (a merged blob in one camera and a stray one in another) goes with
+// it. Every ray left out stays with the point.
+bool LeaveOutRay(const PreparedRig& rig, const TriangulationOptions& options, Workspace& w, std::size_t index,
+                 int left_out, double min_px, double ratio) {
+  const Workspace::Accepted& point = w.accepted[index];
+  const std::span<const PointRay> rays = RaysOf(w, point);
+  w.scratch_rays.clear();
+  for (int r = 0; r < point.ray_count; ++r) {
+    if (r != left_out) w.scratch_rays.push_back(rays[static_cast<std::size_t>(r)]);
+  }
+  w.scratch_rays.push_back(rays[static_cast<std::size_t>(left_out)]);
+  const std::span<PointRay> rest = std::span<PointRay>(w.scratch_rays).first(w.scratch_rays.size() - 1);
+  const std::optional<TriangulatedPoint> without =
+      TriangulateRays(rig, rest, point.min_rays, options, /*refine=*/true);
+  if (!without) return false;
+  const double left_out_px = MeasureRay(rig, w.scratch_rays.back(), without->p_in_world).reprojection_px;
+  if (!(left_out_px > min_px && left_out_px > ratio * std::max(without->reprojection_rms_px, kNoiseFloorPx))) {
+    return false;
+  }
+  const std::span<const PointRay> kept = rest.first(static_cast<std::size_t>(without->ray_count));
+  const std::span<const PointRay> dropped =
+      std::span<const PointRay>(w.scratch_rays).subspan(static_cast<std::size_t>(without->ray_count));
+  SetPoint(w, index, *without, kept, point.prediction, point.min_rays);
+  for (const PointRay& ray : dropped) {
+    w.owner[static_cast<std::size_t>(ray.blob)] = static_cast<int>(index);  // still explained by this point
+  }
+  return true;
+}
+
+// The ray of point `index` farthest from it, among the suspect ones when
+// suspect_only, and only when farther than min_px; -1 for none.
+int FarthestRay(const PreparedRig& rig, const Workspace& w, std::size_t index, bool suspect_only, double min_px) {
+  const Workspace::Accepted& point = w.accepted[index];
+  const std::span<const PointRay> rays = RaysOf(w, point);
+  int farthest = -1;
+  double farthest_px = min_px;
+  for (int r = 0; r < point.ray_count; ++r) {
+    const PointRay& ray = rays[static_cast<std::size_t>(r)];
+    if (suspect_only && !(w.blobs[ray.blob].roundness < kSuspectRoundness)) continue;
+    const double error_px = MeasureRay(rig, ray, point.point.p_in_world).reprojection_px;
+    if (error_px > farthest_px) {
+      farthest_px = error_px;
+      farthest = r;
+    }
+  }
+  return farthest;
+}
 
 void DropOutlyingRays(const PreparedRig& rig, const TriangulationOptions& options, Workspace& w) {
   for (std::size_t i = 0; i < w.accepted.size(); ++i) {
-    const Workspace::Accepted& point = w.accepted[i];
-    if (point.ray_count < 4) continue;
-    const std::span<const PointRay> rays = RaysOf(w, point);
-    int worst = -1;
-    double worst_px = kOutlierTriggerPx;
-    for (int r = 0; r < point.ray_count; ++r) {
-      const double error_px = MeasureRay(rig, rays[static_cast<std::size_t>(r)], point.point.p_in_world).reprojection_px;
-      if (error_px > worst_px) {
-        worst_px = error_px;
-        worst = r;
+    // Both kinds again after an outlier went: a suspect ray it outweighed
+    // may now stand out.
+    for (bool again = true; again;) {
+      while (w.accepted[i].ray_count > std::max(w.accepted[i].min_rays, 2)) {
+        const int suspect = FarthestRay(rig, w, i, /*suspect_only=*/true, 0.0);
+        if (suspect < 0 || !LeaveOutRay(rig, options, w, i, suspect, kSuspectOutlierPx, kSuspectOutlierRatio)) break;
       }
-    }
-    if (worst < 0) continue;
-    w.scratch_rays.clear();
-    for (int r = 0; r < point.ray_count; ++r) {
-      if (r != worst) w.scratch_rays.push_back(rays[static_cast<std::size_t>(r)]);
-    }
-    const PointRay left_out = rays[static_cast<std::size_t>(worst)];
-    const std::optional<TriangulatedPoint> without =
-        TriangulateRays(rig, w.scratch_rays, point.min_rays, options, /*refine=*/true);
-    if (!without || without->ray_count != static_cast<int>(w.scratch_rays.size())) continue;
-    const double left_out_px = MeasureRay(rig, left_out, without->p_in_world).reprojection_px;
-    if (left_out_px > kOutlierPx &&
-        left_out_px > kOutlierRatio * std::max(without->reprojection_rms_px, kNoiseFloorPx)) {
-      SetPoint(w, i, *without, w.scratch_rays, point.prediction, point.min_rays);
-      w.owner[static_cast<std::size_t>(left_out.blob)] = static_cast<int>(i);  // still explained by this point
+      if (w.accepted[i].ray_count < 4) break;
+      const int worst = FarthestRay(rig, w, i, /*suspect_only=*/false, kOutlierTriggerPx);
+      again = worst >= 0 && LeaveOutRay(rig, options, w, i, worst, kOutlierPx, kOutlierRatio);
     }
   }
 }

@@ -6,6 +6,7 @@
 #include <limits>
 #include <random>
 #include <set>
+#include <span>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -286,6 +287,77 @@ TEST_F(ReconstructFrameTest, ABlobGoesToThePointItFitsBest) {
   EXPECT_LT(CheckAgainstTruth(result, scene, truth), 1e-9);
   for (const FramePoint& point : result.points) {
     EXPECT_EQ((point.camera_mask & 1u) != 0, (point.p_in_world - a).norm() < 1e-6);
+  }
+}
+
+TEST_F(ReconstructFrameTest, AnElongatedBlobThatDisagreesIsLeftOut) {
+  // One marker seen by the first `cameras` cameras; the last one's blob is
+  // moved `offset_px` off (two touching markers the detector did not flag
+  // merged) and is round or elongated.
+  const Eigen::Vector3d truth(0.2, -0.1, 1.1);
+  const auto reconstruct = [&](std::size_t cameras, double offset_px, double roundness, bool predicted) {
+    ProjectedFrame scene = testing::ProjectPoints(rig_, std::vector<Eigen::Vector3d>{truth});
+    for (std::size_t c = cameras; c < scene.frames.size(); ++c) scene.frames[c].centroids.clear();
+    core::Centroid& blob = scene.frames[cameras - 1].centroids.at(0);
+    blob.position_px += Eigen::Vector2d(offset_px * 0.6, offset_px * 0.8);
+    blob.roundness = roundness;
+    const std::vector<Eigen::Vector3d> predictions = {truth + Eigen::Vector3d(0.003, -0.002, 0.001)};
+    const FramePoints result = ReconstructFrame(prepared_, scene.frames,
+                                                predicted ? std::span<const Eigen::Vector3d>(predictions)
+                                                          : std::span<const Eigen::Vector3d>(), options_);
+    EXPECT_EQ(result.points.size(), 1u);
+    EXPECT_EQ(result.stats.unused_centroids, 0);  // the left-out blob stays explained
+    return result.points.empty() ? FramePoint{} : result.points[0];
+  };
+  // Three rays of a prediction: a round blob cannot be told from the
+  // others and stays; an elongated one is left out and the point is exact.
+  const FramePoint round = reconstruct(3, 1.3, 1.0, true);
+  EXPECT_EQ(round.camera_mask, 0b111u);
+  EXPECT_GT((round.p_in_world - truth).norm(), 1e-3);
+  const FramePoint elongated = reconstruct(3, 1.3, 0.6, true);
+  EXPECT_EQ(elongated.camera_mask, 0b011u);
+  EXPECT_LT((elongated.p_in_world - truth).norm(), 1e-9);
+  // An elongated blob that agrees with the others stays.
+  EXPECT_EQ(reconstruct(3, 0.05, 0.6, true).camera_mask, 0b111u);
+  // A new point keeps its minimum of three rays.
+  EXPECT_EQ(reconstruct(3, 1.3, 0.6, false).camera_mask, 0b111u);
+  // Four rays, the blob 0.6 px off: below what makes any ray an outlier,
+  // but enough for an elongated one.
+  EXPECT_EQ(reconstruct(4, 0.6, 1.0, false).camera_mask, 0b1111u);
+  const FramePoint four = reconstruct(4, 0.6, 0.6, false);
+  EXPECT_EQ(four.camera_mask, 0b0111u);
+  EXPECT_LT((four.p_in_world - truth).norm(), 1e-9);
+}
+
+TEST_F(ReconstructFrameTest, ASecondWrongBlobHeldInByAnElongatedOneGoesWithIt) {
+  // One marker of a prediction seen by the first `cameras` cameras: the
+  // second-last one's blob is elongated and off (two touching markers), the
+  // last one's round and off, by more than the ray gate allows once the
+  // elongated blob no longer pulls the point its way, or enough to be an
+  // outlier once it is alone. Neither is an outlier while the other pulls
+  // the point; both go, and the point is exact (with four cameras it keeps
+  // the two rays a prediction needs).
+  const Eigen::Vector3d truth(0.2, -0.1, 1.1);
+  const std::vector<Eigen::Vector3d> predictions = {truth + Eigen::Vector3d(0.003, -0.002, 0.001)};
+  struct Case {
+    std::size_t cameras;
+    double elongated_px;
+    double round_px;
+  };
+  for (const Case& c : {Case{4, 0.8, 1.2}, Case{5, 0.8, 1.2}, Case{6, 0.8, 1.4}, Case{7, 0.6, 1.2}}) {
+    SCOPED_TRACE(::testing::Message() << c.cameras << " cameras, " << c.elongated_px << " px elongated, "
+                                      << c.round_px << " px round");
+    ProjectedFrame scene = testing::ProjectPoints(rig_, std::vector<Eigen::Vector3d>{truth});
+    for (std::size_t i = c.cameras; i < scene.frames.size(); ++i) scene.frames[i].centroids.clear();
+    core::Centroid& elongated = scene.frames[c.cameras - 2].centroids.at(0);
+    elongated.position_px += Eigen::Vector2d(c.elongated_px * 0.6, c.elongated_px * 0.8);
+    elongated.roundness = 0.7;
+    scene.frames[c.cameras - 1].centroids.at(0).position_px += Eigen::Vector2d(c.round_px * 0.8, -c.round_px * 0.6);
+    const FramePoints result = ReconstructFrame(prepared_, scene.frames, predictions, options_);
+    ASSERT_EQ(result.points.size(), 1u);
+    EXPECT_EQ(result.stats.unused_centroids, 0);  // the left-out blobs stay explained
+    EXPECT_EQ(result.points[0].camera_mask, (1u << (c.cameras - 2)) - 1);
+    EXPECT_LT((result.points[0].p_in_world - truth).norm(), 1e-9);
   }
 }
 

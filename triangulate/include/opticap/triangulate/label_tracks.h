@@ -1,8 +1,13 @@
 #pragma once
 // Labelling: which marker of a template each unlabelled track is.
 //
-//   1. Identification in a window of a few seconds, without a known pose:
-//      the template's segments with three or more markers that no other
+//   1. Identification from the frames where the subject stands (a T-pose,
+//      arms down, ...): the template's reference pose, scaled to the
+//      subject's height and turned about the vertical, is fitted to each
+//      such frame's points and bent joint by joint down the segment tree;
+//      the fits vote, and a track takes the label most of them gave it.
+//      Where no standing frame names anything, and for what is left, in a
+//      window of a few seconds without a known pose: the template's segments with three or more markers that no other
 //      segment mirrors (pelvis, thorax, head) are matched to groups of
 //      mutually rigid tracks whose distances fit the template's up to a
 //      common scale, the reference pose kept upright (world Z up) to tell

@@ -20,10 +20,17 @@
 //     from a camera takes the blob nearest its projection there when that
 //     blob is free or fits it better than the point using it (which must
 //     keep enough rays).
-//  4. a point with four or more rays leaves out its worst ray when that
-//     ray, judged against the point solved from the others, is off by more
-//     than 0.8 px and four times their RMS error (a blob of two touching
-//     markers the detector did not flag).
+//  4. a point leaves out a ray that, judged against the point solved from
+//     the others, is off by too much (a blob of two touching markers the
+//     detector did not flag): first a ray whose blob is elongated
+//     (roundness < 0.8) when off by more than 0.3 px and twice the others'
+//     RMS error, while the point keeps more than its minimum of rays (this
+//     decides points of three rays); then, with four or more rays, the
+//     worst ray, whatever its shape, when off by more than 0.8 px and four
+//     times their RMS error, and then both kinds again. The point solved
+//     without the ray may lose further rays to the gates (keeping its
+//     minimum): a second wrong blob the first one held within them goes
+//     too. Left-out blobs stay with the point (they seed no ghost).
 // Each blob serves one point, a blob flagged merged (two touching markers)
 // two. Every point is refined by Gauss-Newton on the reprojection error with
 // the full camera model (point_triangulation.h).

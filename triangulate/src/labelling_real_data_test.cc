@@ -1,0 +1,75 @@
+// LabelTracks on real labelled takes (CMU and HDM05) with their labels
+// stripped: the tracks are cut at every real gap and at random, shuffled,
+// and given a few ghosts. The goal is 99.9 % of the samples back under their
+// own name and none under another; it is not reached yet (the real suits'
+// markers sit centimetres from the template's; docs/triangulation.md,
+// Labelling), so each take holds the share it reaches now, to catch
+// regressions, and prints where it goes wrong.
+
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "labelling_test_support.h"
+#include "opticap/io/c3d_reader.h"
+#include "opticap/io/c3d_trajectories.h"
+#include "opticap/synthetic/subject.h"
+#include "opticap/triangulate/label_tracks.h"
+
+namespace opticap::triangulate {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RealTake {
+  const char* file;
+  double min_right_fraction;  // reached now (the goal is 0.999)
+};
+
+class LabelRealTake : public testing::TestWithParam<RealTake> {};
+
+TEST_P(LabelRealTake, KeepsTheShareOfSamplesLabelledRightSoFar) {
+  const fs::path path = fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d" / GetParam().file;
+  if (!fs::exists(path)) GTEST_SKIP() << "real test data missing: " << path << " (set OPTICAP_SHARED_DATA_DIR)";
+  const core::MarkerTrajectories truth = io::TrajectoriesFromC3d(io::ReadC3d(path));
+
+  synthetic::SeededRandom random(7);
+  TrackCutting cutting;
+  cutting.min_cut_frames = 200;
+  cutting.max_cut_frames = 1200;
+  const TestTracks tracks = ShuffledTracksWithGhosts(truth, cutting, 12, random);
+
+  const synthetic::Subject subject = synthetic::MakeCmu41Subject();
+  const LabellingTemplate labelling = MakeLabellingTemplate(subject.skeleton, subject.marker_set);
+  LabellingReport report;
+  const core::MarkerTrajectories result =
+      LabelTracks(tracks.tracks, labelling, truth.FrameCount(), truth.RateHz(), {}, &report);
+  const LabellingScore score = ScoreLabelling(TrackedTruth(truth, tracks), result, labelling);
+  std::cout << GetParam().file << ": " << tracks.tracks.size() << " tracks, " << score.right << " / "
+            << score.truth_samples << " samples right (" << 100.0 * score.RightFraction() << " %), " << score.wrong
+            << " wrong, scale " << report.scale << ", " << report.tracks_unlabelled << " tracks unlabelled, "
+            << report.markers_never_found.size() << " markers never found, " << report.swaps_detected
+            << " swaps detected\n";
+  std::cout << "  wrong samples by label:";
+  for (int m = 0; m < labelling.MarkerCount(); ++m) {
+    if (score.wrong_by_marker[static_cast<std::size_t>(m)] > 0) {
+      std::cout << " " << labelling.names[static_cast<std::size_t>(m)] << " " << score.wrong_by_marker[static_cast<std::size_t>(m)];
+    }
+  }
+  std::cout << "\n  never found:";
+  for (const std::string& name : report.markers_never_found) std::cout << " " << name;
+  std::cout << "\n";
+  RecordProperty("right_fraction", std::to_string(score.RightFraction()));
+  EXPECT_GE(score.RightFraction(), GetParam().min_right_fraction);
+}
+
+INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, LabelRealTake,
+                         testing::Values(RealTake{"85_02.c3d", 0.95}, RealTake{"135_02.c3d", 0.77},
+                                         RealTake{"85_12.c3d", 0.65}, RealTake{"HDM_bd_05-01_01_120.c3d", 0.67},
+                                         RealTake{"HDM_mm_01-02_03_120.c3d", 0.37}),
+                         [](const testing::TestParamInfo<RealTake>& info) { return TestNameOfFile(info.param.file); });
+
+}  // namespace
+}  // namespace opticap::triangulate
