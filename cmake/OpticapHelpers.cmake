@@ -35,3 +35,18 @@ function(opticap_add_test dir name)
     DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS ${label})
 endfunction()
+
+# opticap_add_test_support(name SOURCES ... DEPS ...)
+# A static library of code several test executables share (fixtures, file
+# builders, test rigs), compiled once rather than once per test.
+function(opticap_add_test_support name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  if(NOT OPTICAP_BUILD_TESTS)
+    return()
+  endif()
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS} GTest::gtest GTest::gmock)
+  target_compile_definitions(${name} PRIVATE
+    OPTICAP_SHARED_DATA_DIR="${OPTICAP_SHARED_DATA_DIR}"
+    OPTICAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()

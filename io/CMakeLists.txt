@@ -45,70 +45,72 @@ opticap_add_library(io
 
 # The tests share io_test_support (fresh folders, file text, C3D parameter
 # builders, sample comparisons); the reader's tests also c3d_test_file_builder.
+opticap_add_test_support(opticap_io_test_support SOURCES src/io_test_support.cc src/c3d_test_file_builder.cc
+  DEPS opticap::io)
 
 # C3D reader: unit tests on hand-built files, and checks against the
 # reference summaries of the real files in OPTICAP_SHARED_DATA_DIR/c3d.
 opticap_add_test(io c3d_reader_test
-  SOURCES src/c3d_reader_test.cc src/c3d_test_file_builder.cc
-  DEPS opticap::io nlohmann_json::nlohmann_json)
+  SOURCES src/c3d_reader_test.cc
+  DEPS opticap::io opticap_io_test_support nlohmann_json::nlohmann_json)
 opticap_add_test(io c3d_byte_order_test
   SOURCES src/c3d_byte_order_test.cc
-  DEPS opticap::io nlohmann_json::nlohmann_json)
+  DEPS opticap::io opticap_io_test_support nlohmann_json::nlohmann_json)
 opticap_add_test(io c3d_frame_decoder_test
   SOURCES src/c3d_frame_decoder_test.cc
-  DEPS opticap::io nlohmann_json::nlohmann_json)
+  DEPS opticap::io opticap_io_test_support nlohmann_json::nlohmann_json)
 opticap_add_test(io c3d_stream_test
-  SOURCES src/c3d_stream_test.cc src/c3d_test_file_builder.cc src/io_test_support.cc
-  DEPS opticap::io nlohmann_json::nlohmann_json)
+  SOURCES src/c3d_stream_test.cc
+  DEPS opticap::io opticap_io_test_support nlohmann_json::nlohmann_json)
 opticap_add_test(io c3d_reference_test
-  SOURCES src/c3d_reference_test.cc src/c3d_test_sha256.cc src/io_test_support.cc
-  DEPS opticap::io nlohmann_json::nlohmann_json)
+  SOURCES src/c3d_reference_test.cc src/c3d_test_sha256.cc
+  DEPS opticap::io opticap_io_test_support nlohmann_json::nlohmann_json)
 
 # C3D writer, trajectory conversion, CSV and TRC export: synthetic files and
 # real-file round trips (OPTICAP_SHARED_DATA_DIR/c3d).
-opticap_add_test(io c3d_writer_test SOURCES src/c3d_writer_test.cc src/io_test_support.cc
-  DEPS opticap::io nlohmann_json::nlohmann_json)
-opticap_add_test(io c3d_trajectories_test SOURCES src/c3d_trajectories_test.cc src/io_test_support.cc
-  DEPS opticap::io nlohmann_json::nlohmann_json)
-opticap_add_test(io marker_csv_test SOURCES src/marker_csv_test.cc src/io_test_support.cc
-  DEPS opticap::io nlohmann_json::nlohmann_json)
-opticap_add_test(io trc_writer_test SOURCES src/trc_writer_test.cc src/io_test_support.cc
-  DEPS opticap::io nlohmann_json::nlohmann_json)
+opticap_add_test(io c3d_writer_test SOURCES src/c3d_writer_test.cc
+  DEPS opticap::io opticap_io_test_support nlohmann_json::nlohmann_json)
+opticap_add_test(io c3d_trajectories_test SOURCES src/c3d_trajectories_test.cc
+  DEPS opticap::io opticap_io_test_support nlohmann_json::nlohmann_json)
+opticap_add_test(io marker_csv_test SOURCES src/marker_csv_test.cc
+  DEPS opticap::io opticap_io_test_support nlohmann_json::nlohmann_json)
+opticap_add_test(io trc_writer_test SOURCES src/trc_writer_test.cc
+  DEPS opticap::io opticap_io_test_support nlohmann_json::nlohmann_json)
 
 # BVH reader, conversion to skeleton and motion, writer, joint-position CSV,
 # summary; checks against Blender's importer on the real files in
 # OPTICAP_SHARED_DATA_DIR/bvh.
-opticap_add_test(io bvh_reader_test SOURCES src/bvh_reader_test.cc src/io_test_support.cc DEPS opticap::io)
-opticap_add_test(io bvh_motion_test SOURCES src/bvh_motion_test.cc DEPS opticap::io)
-opticap_add_test(io bvh_writer_test SOURCES src/bvh_writer_test.cc src/io_test_support.cc DEPS opticap::io)
-opticap_add_test(io bvh_joint_csv_test SOURCES src/bvh_joint_csv_test.cc src/io_test_support.cc
-  DEPS opticap::io)
-opticap_add_test(io bvh_summary_test SOURCES src/bvh_summary_test.cc DEPS opticap::io)
-opticap_add_test(io bvh_reference_test SOURCES src/bvh_reference_test.cc src/io_test_support.cc
-  DEPS opticap::io LABELS real_data)
+opticap_add_test(io bvh_reader_test SOURCES src/bvh_reader_test.cc DEPS opticap::io opticap_io_test_support)
+opticap_add_test(io bvh_motion_test SOURCES src/bvh_motion_test.cc DEPS opticap::io opticap_io_test_support)
+opticap_add_test(io bvh_writer_test SOURCES src/bvh_writer_test.cc DEPS opticap::io opticap_io_test_support)
+opticap_add_test(io bvh_joint_csv_test SOURCES src/bvh_joint_csv_test.cc
+  DEPS opticap::io opticap_io_test_support)
+opticap_add_test(io bvh_summary_test SOURCES src/bvh_summary_test.cc DEPS opticap::io opticap_io_test_support)
+opticap_add_test(io bvh_reference_test SOURCES src/bvh_reference_test.cc
+  DEPS opticap::io opticap_io_test_support LABELS real_data)
 
 # Calibration board file (board.toml): round trips and bad input.
-opticap_add_test(io board_file_test SOURCES src/board_file_test.cc src/io_test_support.cc DEPS opticap::io)
+opticap_add_test(io board_file_test SOURCES src/board_file_test.cc DEPS opticap::io opticap_io_test_support)
 
 # Body template file (skeleton, marker set, capsules): round trips of the
 # built-in templates, bad input, labels against the real CMU and HDM05 takes.
-opticap_add_test(io body_template_file_test SOURCES src/body_template_file_test.cc src/io_test_support.cc
-  DEPS opticap::io)
+opticap_add_test(io body_template_file_test SOURCES src/body_template_file_test.cc
+  DEPS opticap::io opticap_io_test_support)
 
 # Rig file (TOML, anipose/Pose2Sim layout; OpenCV YAML export), Rodrigues
 # vectors against cv::Rodrigues, image files, frame recordings.
-opticap_add_test(io rig_file_test SOURCES src/rig_file_test.cc src/io_test_support.cc
-  DEPS opticap::io opencv_core)
+opticap_add_test(io rig_file_test SOURCES src/rig_file_test.cc
+  DEPS opticap::io opticap_io_test_support opencv_core)
 opticap_add_test(io rodrigues_test SOURCES src/rodrigues_test.cc DEPS opticap::io opencv_core opencv_calib3d)
-opticap_add_test(io image_file_test SOURCES src/image_file_test.cc src/io_test_support.cc
-  DEPS opticap::io opencv_core opencv_imgcodecs)
-opticap_add_test(io frame_payload_codec_test SOURCES src/frame_payload_codec_test.cc src/io_test_support.cc
-  DEPS opticap::io)
-opticap_add_test(io record_file_test SOURCES src/record_file_test.cc src/io_test_support.cc
-  DEPS opticap::io)
-opticap_add_test(io frame_recording_test SOURCES src/frame_recording_test.cc src/io_test_support.cc
-  DEPS opticap::io)
-opticap_add_test(io observation_recording_test SOURCES src/observation_recording_test.cc src/io_test_support.cc
-  DEPS opticap::io)
-opticap_add_test(io observation_frames_test SOURCES src/observation_frames_test.cc src/io_test_support.cc
-  DEPS opticap::io)
+opticap_add_test(io image_file_test SOURCES src/image_file_test.cc
+  DEPS opticap::io opticap_io_test_support opencv_core opencv_imgcodecs)
+opticap_add_test(io frame_payload_codec_test SOURCES src/frame_payload_codec_test.cc
+  DEPS opticap::io opticap_io_test_support)
+opticap_add_test(io record_file_test SOURCES src/record_file_test.cc
+  DEPS opticap::io opticap_io_test_support)
+opticap_add_test(io frame_recording_test SOURCES src/frame_recording_test.cc
+  DEPS opticap::io opticap_io_test_support)
+opticap_add_test(io observation_recording_test SOURCES src/observation_recording_test.cc
+  DEPS opticap::io opticap_io_test_support)
+opticap_add_test(io observation_frames_test SOURCES src/observation_frames_test.cc
+  DEPS opticap::io opticap_io_test_support)

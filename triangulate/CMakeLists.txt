@@ -30,27 +30,32 @@ opticap_add_library(triangulate
   PUBLIC_DEPS opticap::core
 )
 
-opticap_add_test(triangulate prepared_rig_test SOURCES src/prepared_rig_test.cc src/test_ring_rig.cc
-                 DEPS opticap::triangulate)
-opticap_add_test(triangulate point_triangulation_test SOURCES src/point_triangulation_test.cc src/test_ring_rig.cc
-                 DEPS opticap::triangulate)
-opticap_add_test(triangulate reconstruct_frame_test SOURCES src/reconstruct_frame_test.cc src/test_ring_rig.cc
-                 DEPS opticap::triangulate)
+# A ring rig for the frame tests; labelled trajectories cut into tracks and
+# scored, for the labelling tests.
+opticap_add_test_support(opticap_triangulate_test_support SOURCES src/test_ring_rig.cc src/labelling_test_support.cc
+  DEPS opticap::triangulate opticap::synthetic)
+
+opticap_add_test(triangulate prepared_rig_test SOURCES src/prepared_rig_test.cc
+                 DEPS opticap::triangulate opticap_triangulate_test_support)
+opticap_add_test(triangulate point_triangulation_test SOURCES src/point_triangulation_test.cc
+                 DEPS opticap::triangulate opticap_triangulate_test_support)
+opticap_add_test(triangulate reconstruct_frame_test SOURCES src/reconstruct_frame_test.cc
+                 DEPS opticap::triangulate opticap_triangulate_test_support)
 opticap_add_test(triangulate brute_force_reconstruct_test SOURCES src/brute_force_reconstruct_test.cc
-                 src/test_ring_rig.cc DEPS opticap::triangulate)
+                 DEPS opticap::triangulate opticap_triangulate_test_support)
 opticap_add_test(triangulate min_cost_assignment_test SOURCES src/min_cost_assignment_test.cc DEPS opticap::triangulate)
 opticap_add_test(triangulate tracker_test SOURCES src/tracker_test.cc DEPS opticap::triangulate)
 opticap_add_test(triangulate gap_filling_test SOURCES src/gap_filling_test.cc DEPS opticap::triangulate)
-opticap_add_test(triangulate take_reconstruction_test SOURCES src/take_reconstruction_test.cc src/test_ring_rig.cc
-                 DEPS opticap::triangulate)
+opticap_add_test(triangulate take_reconstruction_test SOURCES src/take_reconstruction_test.cc
+                 DEPS opticap::triangulate opticap_triangulate_test_support)
 opticap_add_test(triangulate take_reconstruction_bad_input_test SOURCES src/take_reconstruction_bad_input_test.cc
-                 src/test_ring_rig.cc DEPS opticap::triangulate)
+                 DEPS opticap::triangulate opticap_triangulate_test_support)
 
 # Labelling: template, synthetic walks, swaps.
-opticap_add_test(triangulate labelling_test SOURCES src/labelling_test.cc src/labelling_test_support.cc
-                 DEPS opticap::triangulate opticap::synthetic)
+opticap_add_test(triangulate labelling_test SOURCES src/labelling_test.cc
+                 DEPS opticap::triangulate opticap_triangulate_test_support opticap::synthetic)
 opticap_add_test(triangulate pose_identification_test SOURCES src/pose_identification_test.cc
-                 src/labelling_test_support.cc DEPS opticap::triangulate opticap::synthetic opticap::io)
+                 DEPS opticap::triangulate opticap_triangulate_test_support opticap::synthetic opticap::io)
 opticap_add_test(triangulate labelling_real_data_test SOURCES src/labelling_real_data_test.cc
-                 src/labelling_test_support.cc DEPS opticap::triangulate opticap::synthetic opticap::io
+                 DEPS opticap::triangulate opticap_triangulate_test_support opticap::synthetic opticap::io
                  LABELS real_data)
