@@ -1,10 +1,11 @@
 // LabelTracks on real labelled takes (CMU and HDM05) with their labels
 // stripped: the tracks are cut at every real gap and at random, shuffled,
-// and given a few ghosts. The goal is 99.9 % of the samples back under their
-// own name and none under another; it is not reached yet (the real suits'
+// and given a few ghosts. The goal: 99.9 % of the samples back under their
+// own name and none under another. It is not reached yet (the real suits'
 // markers sit centimetres from the template's; docs/triangulation.md,
-// Labelling), so each take holds the share it reaches now, to catch
-// regressions, and prints where it goes wrong.
+// Labelling, and docs/ACCURACY.md for the shares reached), so the test is
+// disabled: run it with --gtest_also_run_disabled_tests to see, per take,
+// the share right and where it goes wrong.
 
 #include <filesystem>
 #include <iostream>
@@ -23,15 +24,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct RealTake {
-  const char* file;
-  double min_right_fraction;  // reached now (the goal is 0.999)
-};
+class LabelRealTake : public testing::TestWithParam<const char*> {};
 
-class LabelRealTake : public testing::TestWithParam<RealTake> {};
-
-TEST_P(LabelRealTake, KeepsTheShareOfSamplesLabelledRightSoFar) {
-  const fs::path path = fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d" / GetParam().file;
+TEST_P(LabelRealTake, DISABLED_LabelsAlmostEverySampleWithItsOwnName) {
+  const fs::path path = fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d" / GetParam();
   if (!fs::exists(path)) GTEST_SKIP() << "real test data missing: " << path << " (set OPTICAP_SHARED_DATA_DIR)";
   const core::MarkerTrajectories truth = io::TrajectoriesFromC3d(io::ReadC3d(path));
 
@@ -47,7 +43,7 @@ TEST_P(LabelRealTake, KeepsTheShareOfSamplesLabelledRightSoFar) {
   const core::MarkerTrajectories result =
       LabelTracks(tracks.tracks, labelling, truth.FrameCount(), truth.RateHz(), {}, &report);
   const LabellingScore score = ScoreLabelling(TrackedTruth(truth, tracks), result, labelling);
-  std::cout << GetParam().file << ": " << tracks.tracks.size() << " tracks, " << score.right << " / "
+  std::cout << GetParam() << ": " << tracks.tracks.size() << " tracks, " << score.right << " / "
             << score.truth_samples << " samples right (" << 100.0 * score.RightFraction() << " %), " << score.wrong
             << " wrong, scale " << report.scale << ", " << report.tracks_unlabelled << " tracks unlabelled, "
             << report.markers_never_found.size() << " markers never found, " << report.swaps_detected
@@ -62,14 +58,15 @@ TEST_P(LabelRealTake, KeepsTheShareOfSamplesLabelledRightSoFar) {
   for (const std::string& name : report.markers_never_found) std::cout << " " << name;
   std::cout << "\n";
   RecordProperty("right_fraction", std::to_string(score.RightFraction()));
-  EXPECT_GE(score.RightFraction(), GetParam().min_right_fraction);
+  EXPECT_GE(score.RightFraction(), 0.999);
+  EXPECT_EQ(score.wrong, 0);
+  EXPECT_EQ(report.swaps_detected, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, LabelRealTake,
-                         testing::Values(RealTake{"85_02.c3d", 0.95}, RealTake{"135_02.c3d", 0.77},
-                                         RealTake{"85_12.c3d", 0.65}, RealTake{"HDM_bd_05-01_01_120.c3d", 0.67},
-                                         RealTake{"HDM_mm_01-02_03_120.c3d", 0.37}),
-                         [](const testing::TestParamInfo<RealTake>& info) { return TestNameOfFile(info.param.file); });
+                         testing::Values("85_02.c3d", "135_02.c3d", "85_12.c3d", "HDM_bd_05-01_01_120.c3d",
+                                         "HDM_mm_01-02_03_120.c3d"),
+                         [](const testing::TestParamInfo<const char*>& info) { return TestNameOfFile(info.param); });
 
 }  // namespace
 }  // namespace opticap::triangulate

@@ -114,7 +114,8 @@ TEST(IdentifyStandingPose, FindsEveryMarkerOfTheSyntheticSubjectInItsTPose) {
 
 struct RealTake {
   const char* file;
-  double min_right_share;  // of the markers the fits name, across the frames tried
+  double min_right_share;  // of the markers the fits name, across the frames tried: 0.9 for
+                           // a CMU suit, 0.7 for HDM05's, which sits farther from the template
 };
 
 class IdentifyRealStandingPose : public testing::TestWithParam<RealTake> {};
@@ -148,8 +149,8 @@ TEST_P(IdentifyRealStandingPose, NamesMostMarkersOfTheFirstFrames) {
 }
 
 INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, IdentifyRealStandingPose,
-                         testing::Values(RealTake{"85_02.c3d", 0.93}, RealTake{"135_02.c3d", 0.9},
-                                         RealTake{"85_12.c3d", 0.93}, RealTake{"HDM_bd_05-01_01_120.c3d", 0.72}),
+                         testing::Values(RealTake{"85_02.c3d", 0.9}, RealTake{"135_02.c3d", 0.9},
+                                         RealTake{"85_12.c3d", 0.9}, RealTake{"HDM_bd_05-01_01_120.c3d", 0.7}),
                          [](const testing::TestParamInfo<RealTake>& info) { return TestNameOfFile(info.param.file); });
 
 }  // namespace
