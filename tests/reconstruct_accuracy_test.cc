@@ -1,7 +1,8 @@
 // `opticap reconstruct` against the synthetic capture's exact truth: the
-// default walk (8 cameras, noise, occlusion and ghosts on) and a replay of a
-// real take (CMU 85_02), each rendered with `opticap synth`, detected with
-// `opticap detect` and reconstructed with the true rig. The goals of
+// default walk (8 cameras, noise, occlusion and ghosts on) and replays of
+// real takes (CMU 85_02, HDM05's HDM_bd_05-01_01_120), each rendered with
+// `opticap synth`, detected with `opticap detect` and reconstructed with the
+// true rig. The goals of
 // docs/ACCURACY.md ("Reconstruction"):
 //   3D RMS error ≤ 0.3 mm, max ≤ 2 mm (measured samples);
 //   ≥ 99.5 % of the samples visible in ≥ 2 cameras reconstructed;
@@ -219,13 +220,22 @@ TEST_F(ReconstructAccuracy, DefaultWalkMeetsTheGoals) {
 }
 
 // A real subject (CMU 85_02, the first 4 s: standing, then moving) replayed
-// through the default rig. The HDM05 replays are not labelled completely yet
-// (docs/ACCURACY.md, Reconstruction).
+// through the default rig.
 TEST_F(ReconstructAccuracy, ReplayOfCmu85_02MeetsTheGoals) {
   OPTICAP_SKIP_WITHOUT_SHARED_DATA("c3d");
   const fs::path file = SharedDataDir() / "c3d" / "85_02.c3d";
   const core::MarkerTrajectories take = Run({"--replay", file.string(), "--frames", "480"}, "cmu41", nullptr);
   ExpectGoals("85_02 replay", ScoreTake(folder_, take));
+}
+
+// An HDM05 subject in the HDM05 suit (the first 4 s: a T-pose, then
+// walking), labelled with the hdm05 marker set. The file's three unlabelled
+// points (*0..*2, copies of LFWT, CLAV and LFHD) are not scored.
+TEST_F(ReconstructAccuracy, ReplayOfHdm05MeetsTheGoals) {
+  OPTICAP_SKIP_WITHOUT_SHARED_DATA("c3d");
+  const fs::path file = SharedDataDir() / "c3d" / "HDM_bd_05-01_01_120.c3d";
+  const core::MarkerTrajectories take = Run({"--replay", file.string(), "--frames", "480"}, "hdm05", nullptr);
+  ExpectGoals("HDM_bd_05-01_01_120 replay", ScoreTake(folder_, take));
 }
 
 }  // namespace

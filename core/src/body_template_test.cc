@@ -46,23 +46,24 @@ TEST(BuiltInBodyTemplate, Cmu41Has41UniqueMarkersEachOnAJoint) {
   EXPECT_EQ(ErrorOf(body), "");
 }
 
-TEST(BuiltInBodyTemplate, Hdm05IsTheCmuSuitInTheHdm05Order) {
+TEST(BuiltInBodyTemplate, Hdm05IsTheCmuSkeletonWithTheHdm05Suit) {
   const BodyTemplate cmu = MakeCmu41Template();
   const BodyTemplate hdm = BuiltInBodyTemplate("hdm05");
   EXPECT_EQ(hdm.name, "hdm05");
+  EXPECT_EQ(hdm.marker_set.name, "hdm05");
   ASSERT_EQ(hdm.marker_set.markers.size(), 41u);
   // The same labels, RBAC included, in another order.
   EXPECT_EQ(std::set<std::string_view>(kHdm05MarkerLabels.begin(), kHdm05MarkerLabels.end()),
             std::set<std::string_view>(kCmu41MarkerLabels.begin(), kCmu41MarkerLabels.end()));
   EXPECT_NE(std::vector<std::string_view>(kHdm05MarkerLabels.begin(), kHdm05MarkerLabels.end()),
             std::vector<std::string_view>(kCmu41MarkerLabels.begin(), kCmu41MarkerLabels.end()));
-  EXPECT_EQ(hdm.marker_set.markers.front().name, "LFHD");
   for (std::size_t i = 0; i < hdm.marker_set.markers.size(); ++i) {
     const MarkerAttachment& marker = hdm.marker_set.markers[i];
     EXPECT_EQ(marker.name, kHdm05MarkerLabels[i]);
     const MarkerAttachment& same = cmu.marker_set.markers[static_cast<std::size_t>(cmu.marker_set.Find(marker.name))];
     EXPECT_EQ(marker.joint, same.joint) << marker.name;
-    EXPECT_EQ(marker.offset_in_joint, same.offset_in_joint) << marker.name;
+    // Placed as HDM05 places them: within 12 cm of the CMU positions.
+    EXPECT_LT((marker.offset_in_joint - same.offset_in_joint).norm(), 0.12) << marker.name;
   }
   ASSERT_EQ(hdm.skeleton.JointCount(), cmu.skeleton.JointCount());
   for (int j = 0; j < cmu.skeleton.JointCount(); ++j) {
@@ -70,6 +71,23 @@ TEST(BuiltInBodyTemplate, Hdm05IsTheCmuSuitInTheHdm05Order) {
     EXPECT_EQ(hdm.skeleton.joint(j).offset_in_parent, cmu.skeleton.joint(j).offset_in_parent);
   }
   EXPECT_EQ(hdm.capsules.size(), cmu.capsules.size());
+  EXPECT_EQ(ErrorOf(hdm), "");
+
+  // Where the suits differ: CMU's thigh, shank, upper-arm and forearm
+  // markers sit at other places left and right, HDM05's mirror each other;
+  // HDM05's wrist markers sit nearer the elbow.
+  const auto offset = [](const BodyTemplate& body, const std::string& name) {
+    return body.marker_set.markers[static_cast<std::size_t>(body.marker_set.Find(name))].offset_in_joint;
+  };
+  const auto asymmetry_m = [&](const BodyTemplate& body, const std::string& marker) {
+    const Eigen::Vector3d right = offset(body, "R" + marker);
+    return (offset(body, "L" + marker) - Eigen::Vector3d(-right.x(), right.y(), right.z())).norm();
+  };
+  for (const std::string marker : {"THI", "SHN", "UPA", "FRM"}) {
+    EXPECT_GT(asymmetry_m(cmu, marker), 0.03) << marker;
+    EXPECT_LT(asymmetry_m(hdm, marker), 1e-12) << marker;
+  }
+  EXPECT_LT(offset(hdm, "LWRA").x(), offset(cmu, "LWRA").x() - 0.05);
 }
 
 TEST(BuiltInBodyTemplate, SizesFollowTheOptions) {

@@ -50,12 +50,14 @@ struct CapsuleTemplate {
 };
 
 // A marker of the template: the landmark's approximate position, pushed onto
-// the surface of its joint's capsule (plus the marker radius and standoff).
+// the surface of its joint's capsule (plus the marker radius and standoff),
+// or, for a marker measured on a real suit, the marker's centre as given.
 struct MarkerTemplate {
   std::string label;
   std::string joint;
   Eigen::Vector3d near;
   double standoff_m = 0.0;
+  bool on_capsule = true;
 };
 
 std::string Mirrored(const std::string& name) {
@@ -213,7 +215,7 @@ std::vector<CapsuleTemplate> CapsulesTemplate() {
   return capsules;
 }
 
-std::vector<MarkerTemplate> MarkersTemplate() {
+std::vector<MarkerTemplate> Cmu41MarkersTemplate() {
   // Left-side landmarks; the right side mirrors them except where a real
   // suit is asymmetric (thigh, shank, upper-arm and forearm markers at other
   // heights, RBAC on the right scapula only).
@@ -272,6 +274,73 @@ std::vector<MarkerTemplate> MarkersTemplate() {
   return markers;
 }
 
+// The HDM05 suit: the CMU labels, placed as the HDM05 takes place them —
+// marker centres measured on an HDM05 subject standing in the T-pose
+// (HDM_bd_05-01_01_120.c3d, five frames over its first 1.5 s), in the
+// pelvis's frame, the arms turned about the acromion marker onto the
+// template's arm line, scaled to the template height and averaged with the
+// mirrored other side. Against the CMU placement: the thigh, shank,
+// upper-arm and forearm markers at one height on both sides, the knee
+// markers lower and the ankle and heel markers higher, the fifth metatarsal
+// markers 6 cm further out, the back waist markers 3 cm below the front
+// ones, CLAV 6 cm lower and T10 8 cm higher, the acromion markers 4 cm
+// nearer the neck and the elbow and wrist markers 5 to 8 cm nearer the
+// shoulder. The head markers are the CMU ones (the subject's head turns
+// too much between those frames to measure them).
+std::vector<MarkerTemplate> Hdm05MarkersTemplate() {
+  const std::vector<MarkerTemplate> cmu = Cmu41MarkersTemplate();
+  const auto cmu_marker = [&cmu](const std::string& label) {
+    return *std::find_if(cmu.begin(), cmu.end(), [&](const MarkerTemplate& m) { return m.label == label; });
+  };
+  const auto measured = [](const std::string& label, const std::string& joint, const Eigen::Vector3d& centre) {
+    return MarkerTemplate{label, joint, centre, 0.0, /*on_capsule=*/false};
+  };
+  const std::map<std::string, MarkerTemplate> left = {
+      {"FWT", measured("LFWT", "Hips", {0.112, -0.088, 0.970})},
+      {"BWT", measured("LBWT", "Hips", {0.082, 0.088, 0.937})},
+      {"THI", measured("LTHI", "LeftUpLeg", {0.166, -0.038, 0.766})},
+      {"KNE", measured("LKNE", "LeftUpLeg", {0.142, 0.005, 0.468})},
+      {"SHN", measured("LSHN", "LeftLeg", {0.150, 0.032, 0.308})},
+      {"ANK", measured("LANK", "LeftLeg", {0.116, 0.059, 0.101})},
+      {"HEE", measured("LHEE", "LeftFoot", {0.056, 0.118, 0.065})},
+      {"MT5", measured("LMT5", "LeftFoot", {0.186, -0.066, 0.028})},
+      {"TOE", measured("LTOE", "LeftToeBase", {0.117, -0.133, 0.033})},
+      {"FHD", cmu_marker("LFHD")},
+      {"BHD", cmu_marker("LBHD")},
+      {"SHO", measured("LSHO", "LeftShoulder", {0.136, 0.022, 1.450})},
+      {"UPA", measured("LUPA", "LeftArm", {0.275, 0.041, 1.412})},
+      {"ELB", measured("LELB", "LeftArm", {0.409, 0.060, 1.405})},
+      {"FRM", measured("LFRM", "LeftForeArm", {0.511, 0.056, 1.402})},
+      {"WRA", measured("LWRA", "LeftForeArm", {0.625, -0.034, 1.422})},
+      {"WRB", measured("LWRB", "LeftForeArm", {0.641, 0.078, 1.365})},
+      {"FIN", measured("LFIN", "LeftHand", {0.757, 0.017, 1.424})},
+  };
+  const std::map<std::string, MarkerTemplate> centre = {
+      {"CLAV", measured("CLAV", "Spine1", {0.0, -0.079, 1.368})},
+      {"STRN", measured("STRN", "Spine", {0.0, -0.110, 1.247})},
+      {"C7", measured("C7", "Spine1", {0.0, 0.057, 1.444})},
+      {"T10", measured("T10", "Spine", {0.0, 0.124, 1.297})},
+      {"RBAC", measured("RBAC", "Spine1", {-0.091, 0.108, 1.375})},
+  };
+  std::vector<MarkerTemplate> markers;
+  for (const std::string_view label : kHdm05MarkerLabels) {
+    const std::string text(label);
+    const auto in_centre = centre.find(text);
+    if (in_centre != centre.end()) {
+      markers.push_back(in_centre->second);
+      continue;
+    }
+    MarkerTemplate marker = left.at(text.substr(1));
+    if (text[0] == 'R') {
+      marker.label = text;
+      marker.joint = Mirrored(marker.joint);
+      marker.near = MirroredPoint(marker.near);
+    }
+    markers.push_back(std::move(marker));
+  }
+  return markers;
+}
+
 JointLimits LimitsOf(const JointTemplate& joint) {
   JointLimits limits;
   if (joint.type == JointType::kFreeRoot || joint.type == JointType::kFixed) return limits;
@@ -303,12 +372,11 @@ Eigen::Vector3d ClosestPointOnSegment(const Eigen::Vector3d& a, const Eigen::Vec
   return a + std::clamp((p - a).dot(ab) / length2, 0.0, 1.0) * ab;
 }
 
-}  // namespace
-
-BodyTemplate MakeCmu41Template(const BodyTemplateOptions& options) {
+// The CMU-like skeleton and capsules with `markers` on them.
+BodyTemplate BuildTemplate(const std::string& name, const std::vector<MarkerTemplate>& markers,
+                           const BodyTemplateOptions& options) {
   options.Check();
   const double scale = options.height_m / kTemplateHeightM;
-
   const std::vector<JointTemplate> templates = JointsTemplate();
   std::map<std::string, int> index;
   std::vector<Joint> joints;
@@ -331,7 +399,7 @@ BodyTemplate MakeCmu41Template(const BodyTemplateOptions& options) {
   }
 
   BodyTemplate body;
-  body.name = "cmu41";
+  body.name = name;
   body.height_m = options.height_m;
   body.marker_radius_m = options.marker_radius_m;
   body.skeleton = Skeleton(std::move(joints));
@@ -339,7 +407,7 @@ BodyTemplate MakeCmu41Template(const BodyTemplateOptions& options) {
   // T-pose world positions of the joints: every frame is parallel to the
   // world there, so a point's offset in a joint is its world position minus
   // the joint's.
-  const auto joint_position = [&](const std::string& name) { return scale * templates[index.at(name)].position; };
+  const auto joint_position = [&](const std::string& joint) { return scale * templates[index.at(joint)].position; };
 
   std::map<std::string, int> capsule_of_joint;
   for (const CapsuleTemplate& spec : CapsulesTemplate()) {
@@ -349,34 +417,33 @@ BodyTemplate MakeCmu41Template(const BodyTemplateOptions& options) {
         {index.at(spec.joint), scale * spec.a - origin, scale * spec.b - origin, scale * spec.radius_m});
   }
 
-  body.marker_set.name = "cmu41";
-  for (const MarkerTemplate& spec : MarkersTemplate()) {
-    const BodyCapsule& capsule = body.capsules[capsule_of_joint.at(spec.joint)];
+  body.marker_set.name = name;
+  for (const MarkerTemplate& spec : markers) {
     const Eigen::Vector3d near_in_joint = scale * spec.near - joint_position(spec.joint);
-    const Eigen::Vector3d on_axis = ClosestPointOnSegment(capsule.a_in_joint, capsule.b_in_joint, near_in_joint);
-    const Eigen::Vector3d normal = (near_in_joint - on_axis).normalized();
     MarkerAttachment marker;
     marker.name = spec.label;
     marker.joint = index.at(spec.joint);
-    marker.offset_in_joint = on_axis + (capsule.radius_m + options.marker_radius_m + spec.standoff_m) * normal;
+    marker.offset_in_joint = near_in_joint;
+    if (spec.on_capsule) {
+      const BodyCapsule& capsule = body.capsules[capsule_of_joint.at(spec.joint)];
+      const Eigen::Vector3d on_axis = ClosestPointOnSegment(capsule.a_in_joint, capsule.b_in_joint, near_in_joint);
+      const Eigen::Vector3d normal = (near_in_joint - on_axis).normalized();
+      marker.offset_in_joint = on_axis + (capsule.radius_m + options.marker_radius_m + spec.standoff_m) * normal;
+    }
     body.marker_set.markers.push_back(std::move(marker));
   }
   body.Check();
   return body;
 }
 
+}  // namespace
+
+BodyTemplate MakeCmu41Template(const BodyTemplateOptions& options) {
+  return BuildTemplate("cmu41", Cmu41MarkersTemplate(), options);
+}
+
 BodyTemplate MakeHdm05Template(const BodyTemplateOptions& options) {
-  BodyTemplate body = MakeCmu41Template(options);
-  std::vector<MarkerAttachment> markers;
-  markers.reserve(kHdm05MarkerLabels.size());
-  for (const std::string_view label : kHdm05MarkerLabels) {
-    markers.push_back(body.marker_set.markers[static_cast<std::size_t>(body.marker_set.Find(label))]);
-  }
-  body.name = "hdm05";
-  body.marker_set.name = "hdm05";
-  body.marker_set.markers = std::move(markers);
-  body.Check();
-  return body;
+  return BuildTemplate("hdm05", Hdm05MarkersTemplate(), options);
 }
 
 }  // namespace opticap::core

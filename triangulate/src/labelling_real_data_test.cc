@@ -16,7 +16,6 @@
 #include "labelling_test_support.h"
 #include "opticap/io/c3d_reader.h"
 #include "opticap/io/c3d_trajectories.h"
-#include "opticap/synthetic/subject.h"
 #include "opticap/triangulate/label_tracks.h"
 
 namespace opticap::triangulate {
@@ -24,10 +23,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class LabelRealTake : public testing::TestWithParam<const char*> {};
+// A take and the built-in marker set its suit wears.
+struct RealTake {
+  const char* file;
+  const char* markerset;
+};
+
+void PrintTo(const RealTake& take, std::ostream* out) { *out << take.file << " (" << take.markerset << ")"; }
+
+class LabelRealTake : public testing::TestWithParam<RealTake> {};
 
 TEST_P(LabelRealTake, DISABLED_LabelsAlmostEverySampleWithItsOwnName) {
-  const fs::path path = fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d" / GetParam();
+  const fs::path path = fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d" / GetParam().file;
   if (!fs::exists(path)) GTEST_SKIP() << "real test data missing: " << path << " (set OPTICAP_SHARED_DATA_DIR)";
   const core::MarkerTrajectories truth = io::TrajectoriesFromC3d(io::ReadC3d(path));
 
@@ -37,13 +44,12 @@ TEST_P(LabelRealTake, DISABLED_LabelsAlmostEverySampleWithItsOwnName) {
   cutting.max_cut_frames = 1200;
   const TestTracks tracks = ShuffledTracksWithGhosts(truth, cutting, 12, random);
 
-  const synthetic::Subject subject = synthetic::MakeCmu41Subject();
-  const LabellingTemplate labelling = MakeLabellingTemplate(subject.skeleton, subject.marker_set);
+  const LabellingTemplate labelling = BuiltInLabellingTemplate(GetParam().markerset);
   LabellingReport report;
   const core::MarkerTrajectories result =
       LabelTracks(tracks.tracks, labelling, truth.FrameCount(), truth.RateHz(), {}, &report);
   const LabellingScore score = ScoreLabelling(TrackedTruth(truth, tracks), result, labelling);
-  std::cout << GetParam() << ": " << tracks.tracks.size() << " tracks, " << score.right << " / "
+  std::cout << GetParam().file << " (" << GetParam().markerset << "): " << tracks.tracks.size() << " tracks, " << score.right << " / "
             << score.truth_samples << " samples right (" << 100.0 * score.RightFraction() << " %), " << score.wrong
             << " wrong, scale " << report.scale << ", " << report.tracks_unlabelled << " tracks unlabelled, "
             << report.markers_never_found.size() << " markers never found, " << report.swaps_detected
@@ -64,9 +70,10 @@ TEST_P(LabelRealTake, DISABLED_LabelsAlmostEverySampleWithItsOwnName) {
 }
 
 INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, LabelRealTake,
-                         testing::Values("85_02.c3d", "135_02.c3d", "85_12.c3d", "HDM_bd_05-01_01_120.c3d",
-                                         "HDM_mm_01-02_03_120.c3d"),
-                         [](const testing::TestParamInfo<const char*>& info) { return TestNameOfFile(info.param); });
+                         testing::Values(RealTake{"85_02.c3d", "cmu41"}, RealTake{"135_02.c3d", "cmu41"},
+                                         RealTake{"85_12.c3d", "cmu41"}, RealTake{"HDM_bd_05-01_01_120.c3d", "hdm05"},
+                                         RealTake{"HDM_mm_01-02_03_120.c3d", "hdm05"}),
+                         [](const testing::TestParamInfo<RealTake>& info) { return TestNameOfFile(info.param.file); });
 
 }  // namespace
 }  // namespace opticap::triangulate

@@ -4,6 +4,8 @@
 #include <cctype>
 #include <cmath>
 
+#include "opticap/core/body_template.h"
+
 namespace opticap::triangulate {
 namespace {
 
@@ -179,6 +181,11 @@ LabellingScore ScoreLabelling(const core::MarkerTrajectories& truth, const core:
     }
   }
   return score;
+}
+
+LabellingTemplate BuiltInLabellingTemplate(const std::string& name) {
+  const core::BodyTemplate body = core::BuiltInBodyTemplate(name);
+  return MakeLabellingTemplate(body.skeleton, body.marker_set);
 }
 
 std::string TestNameOfFile(const std::string& file) {

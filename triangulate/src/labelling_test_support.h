@@ -66,6 +66,9 @@ struct LabellingScore {
 LabellingScore ScoreLabelling(const core::MarkerTrajectories& truth, const core::MarkerTrajectories& labelled,
                               const LabellingTemplate& labelling_template);
 
+// The labelling template of a built-in body template ("cmu41", "hdm05").
+LabellingTemplate BuiltInLabellingTemplate(const std::string& name);
+
 // A test name from a data file's name: up to its first '.', every other
 // character than a letter or digit made '_' ("HDM_bd_05-01.c3d" →
 // "HDM_bd_05_01").

@@ -114,9 +114,11 @@ TEST(IdentifyStandingPose, FindsEveryMarkerOfTheSyntheticSubjectInItsTPose) {
 
 struct RealTake {
   const char* file;
-  double min_right_share;  // of the markers the fits name, across the frames tried: 0.9 for
-                           // a CMU suit, 0.7 for HDM05's, which sits farther from the template
+  const char* markerset;   // the built-in marker set the suit wears
+  double min_right_share;  // of the markers the fits name, across the frames tried
 };
+
+void PrintTo(const RealTake& take, std::ostream* out) { *out << take.file << " (" << take.markerset << ")"; }
 
 class IdentifyRealStandingPose : public testing::TestWithParam<RealTake> {};
 
@@ -127,7 +129,7 @@ TEST_P(IdentifyRealStandingPose, NamesMostMarkersOfTheFirstFrames) {
   const fs::path path = fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d" / GetParam().file;
   if (!fs::exists(path)) GTEST_SKIP() << "real test data missing: " << path << " (set OPTICAP_SHARED_DATA_DIR)";
   const core::MarkerTrajectories take = io::TrajectoriesFromC3d(io::ReadC3d(path));
-  const LabellingTemplate labelling = Cmu41();
+  const LabellingTemplate labelling = BuiltInLabellingTemplate(GetParam().markerset);
   synthetic::SeededRandom random(11);
   int right = 0, wrong = 0, failed = 0;
   for (int frame = 0; frame < std::min(take.FrameCount(), 240); frame += 30) {
@@ -149,8 +151,13 @@ TEST_P(IdentifyRealStandingPose, NamesMostMarkersOfTheFirstFrames) {
 }
 
 INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, IdentifyRealStandingPose,
-                         testing::Values(RealTake{"85_02.c3d", 0.9}, RealTake{"135_02.c3d", 0.9},
-                                         RealTake{"85_12.c3d", 0.9}, RealTake{"HDM_bd_05-01_01_120.c3d", 0.7}),
+                         testing::Values(RealTake{"85_02.c3d", "cmu41", 0.9}, RealTake{"135_02.c3d", "cmu41", 0.9},
+                                         RealTake{"85_12.c3d", "cmu41", 0.9},
+                                         // The hdm05 suit was measured on this take's T-pose.
+                                         RealTake{"HDM_bd_05-01_01_120.c3d", "hdm05", 0.9},
+                                         // This subject wears RBAC on the left scapula and
+                                         // stands with the feet wide and the arms swung back.
+                                         RealTake{"HDM_mm_01-02_03_120.c3d", "hdm05", 0.7}),
                          [](const testing::TestParamInfo<RealTake>& info) { return TestNameOfFile(info.param.file); });
 
 }  // namespace

@@ -1,7 +1,8 @@
 #pragma once
 // The built-in CMU templates: a CMU-like skeleton, the CMU 41-marker set on
-// it and a body of capsules ("cmu41"), and the same suit with its labels in
-// the order of the HDM05 takes ("hdm05"). The synthetic subject is this
+// it and a body of capsules ("cmu41"), and the same skeleton with the HDM05
+// suit — the CMU labels, placed as the HDM05 takes place them, in their
+// order ("hdm05"). The synthetic subject is this
 // template (synthetic/subject.h).
 //
 // Frames. World Z up, metres. In the T-pose (the skeleton's reference pose,
@@ -63,7 +64,7 @@ inline constexpr std::array<std::string_view, 41> kCmu41MarkerLabels = {
 // The same 41 labels in the order of the HDM05 C3D files (after their
 // "<subject>:" prefix, e.g. "Bastian:"; those files also hold three unlabelled
 // points "*0".."*2" before them): head first, then trunk, arms, waist and
-// legs. The HDM05 suit is the CMU one, RBAC included.
+// legs. The HDM05 suit has the CMU labels, RBAC included.
 inline constexpr std::array<std::string_view, 41> kHdm05MarkerLabels = {
     "LFHD", "RFHD", "LBHD", "RBHD", "C7",   "T10",  "CLAV", "STRN", "RBAC", "LSHO", "LUPA",
     "LELB", "LFRM", "LWRA", "LWRB", "LFIN", "RSHO", "RUPA", "RELB", "RFRM", "RWRA", "RWRB",
@@ -79,8 +80,13 @@ inline constexpr std::array<std::string_view, 41> kHdm05MarkerLabels = {
 // real suit. Throws Error when options fail Check.
 BodyTemplate MakeCmu41Template(const BodyTemplateOptions& options = {});
 
-// "hdm05": the cmu41 template with its markers in kHdm05MarkerLabels order
-// (the same skeleton, capsules and marker positions).
+// "hdm05": the cmu41 skeleton and capsules with the HDM05 suit, markers in
+// kHdm05MarkerLabels order, at the marker centres measured on an HDM05
+// subject standing in the T-pose (HDM_bd_05-01_01_120.c3d), the head
+// markers CMU's: symmetric thigh, shank, upper-arm and forearm markers, the
+// knee markers lower, ankle and heel markers higher, MT5 further out, CLAV
+// lower, T10 higher, the elbow and wrist markers nearer the shoulder than
+// CMU's (docs/templates.md).
 BodyTemplate MakeHdm05Template(const BodyTemplateOptions& options = {});
 
 }  // namespace opticap::core
