@@ -83,8 +83,8 @@ CameraMatch MatchCameras(const core::Rig& rig, const fs::path& rig_path,
     for (int rig_index : match.rig_of_recording) seen[static_cast<std::size_t>(rig_index)] = true;
     for (int i = 0; i < rig_count; ++i) {
       if (!seen[static_cast<std::size_t>(i)]) {
-        match.warnings.push_back("rig camera " + rig.cameras[static_cast<std::size_t>(i)].name + " has no observations in " +
-                                 obs_path.string() + "; it counts as dropped throughout");
+        match.warnings.push_back("rig camera " + rig.cameras[static_cast<std::size_t>(i)].name +
+                                 " has no observations in " + obs_path.string() + "; it counts as dropped throughout");
       }
     }
   } else if (recording_count == rig_count) {
@@ -98,10 +98,12 @@ CameraMatch MatchCameras(const core::Rig& rig, const fs::path& rig_path,
   }
   for (int i = 0; i < recording_count; ++i) {
     const io::ObservationRecordingCamera& recorded = header.cameras[static_cast<std::size_t>(i)];
-    const core::Camera& camera = rig.cameras[static_cast<std::size_t>(match.rig_of_recording[static_cast<std::size_t>(i)])];
+    const int rig_index = match.rig_of_recording[static_cast<std::size_t>(i)];
+    const core::Camera& camera = rig.cameras[static_cast<std::size_t>(rig_index)];
     if (recorded.image_size != camera.image_size) {
-      throw core::FileError(obs_path, "camera " + recorded.name + " records " + std::to_string(recorded.image_size.width_px) +
-                                          " x " + std::to_string(recorded.image_size.height_px) + " images, the rig's " +
+      throw core::FileError(obs_path, "camera " + recorded.name + " records " +
+                                          std::to_string(recorded.image_size.width_px) + " x " +
+                                          std::to_string(recorded.image_size.height_px) + " images, the rig's " +
                                           camera.name + " is " + std::to_string(camera.image_size.width_px) + " x " +
                                           std::to_string(camera.image_size.height_px) + " (" + rig_path.string() + ")");
     }
@@ -189,7 +191,8 @@ nlohmann::ordered_json ReportJson(const triangulate::TakeReconstructionReport& r
 }  // namespace
 
 int RunReconstruct(const std::vector<std::string>& args) {
-  const CommandLine command_line("reconstruct", args, {"--rig", "--obs", "--out", "--markerset", "--fill-gaps", "--report"},
+  const CommandLine command_line("reconstruct", args,
+                                 {"--rig", "--obs", "--out", "--markerset", "--fill-gaps", "--report"},
                                  {"--keep-unlabelled", "--help"});
   if (command_line.Has("--help")) {
     std::cout << kHelp;
@@ -252,8 +255,9 @@ int RunReconstruct(const std::vector<std::string>& args) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const triangulate::TakeReconstructionReport& report = result.report;
   if (frame_reader.Stats().missing_records > 0) {
+    // Part of the dropped camera frames the report already warns of.
     result.report.warnings.push_back(std::to_string(frame_reader.Stats().missing_records) +
-                                     " camera frames have no record in " + *obs_path + " (taken as dropped)");
+                                     " of the dropped camera frames have no record in " + *obs_path);
   }
   for (const std::string& warning : report.warnings) std::cerr << "warning: " << warning << "\n";
 

@@ -262,7 +262,9 @@ TEST_F(CliReconstructTest, EmptyFramesAndMissingRecordsCostOnlyThemselves) {
   WriteRecording(ObsPath(), header_, records);
   const CommandResult result = Reconstruct(RigPath());
   ASSERT_EQ(result.exit_status, 0) << result.err;
-  EXPECT_TRUE(Holds(result.err, "warning: 11 camera frames have no record in " + ObsPath().string())) << result.err;
+  EXPECT_TRUE(Holds(result.err, "warning: 11 camera frames were dropped\n")) << result.err;
+  EXPECT_TRUE(Holds(result.err, "warning: 11 of the dropped camera frames have no record in " + ObsPath().string()))
+      << result.err;
   const nlohmann::json report = Report();
   EXPECT_EQ(report["frames"], kFrames);
   EXPECT_EQ(report["missing_camera_records"], missing);

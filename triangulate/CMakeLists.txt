@@ -46,6 +46,7 @@ opticap_add_test(triangulate brute_force_reconstruct_test SOURCES src/brute_forc
 opticap_add_test(triangulate min_cost_assignment_test SOURCES src/min_cost_assignment_test.cc DEPS opticap::triangulate)
 opticap_add_test(triangulate tracker_test SOURCES src/tracker_test.cc DEPS opticap::triangulate)
 opticap_add_test(triangulate gap_filling_test SOURCES src/gap_filling_test.cc DEPS opticap::triangulate)
+opticap_add_test(triangulate segment_placement_test SOURCES src/segment_placement_test.cc DEPS opticap::triangulate)
 opticap_add_test(triangulate take_reconstruction_test SOURCES src/take_reconstruction_test.cc
                  DEPS opticap::triangulate opticap_triangulate_test_support)
 opticap_add_test(triangulate take_reconstruction_bad_input_test SOURCES src/take_reconstruction_bad_input_test.cc

@@ -1,11 +1,11 @@
 // LabelTracks on real labelled takes (CMU and HDM05) with their labels
 // stripped: the tracks are cut at every real gap and at random, shuffled,
 // and given a few ghosts. The goal: 99.9 % of the samples back under their
-// own name and none under another. It is not reached yet (the real suits'
-// markers sit centimetres from the template's; docs/triangulation.md,
-// Labelling, and docs/ACCURACY.md for the shares reached), so the test is
-// disabled: run it with --gtest_also_run_disabled_tests to see, per take,
-// the share right and where it goes wrong.
+// own name and none under another. CMU 85_02 reaches it; the other takes
+// do not yet (docs/triangulation.md, Labelling, and docs/ACCURACY.md for the
+// shares reached), so their test is disabled: run it with
+// --gtest_also_run_disabled_tests to see, per take, the share right and
+// where it goes wrong.
 
 #include <filesystem>
 #include <iostream>
@@ -32,9 +32,11 @@ struct RealTake {
 void PrintTo(const RealTake& take, std::ostream* out) { *out << take.file << " (" << take.markerset << ")"; }
 
 class LabelRealTake : public testing::TestWithParam<RealTake> {};
+// The takes that do not reach the goal yet.
+class LabelRealTakeNotYet : public testing::TestWithParam<RealTake> {};
 
-TEST_P(LabelRealTake, DISABLED_LabelsAlmostEverySampleWithItsOwnName) {
-  const fs::path path = fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d" / GetParam().file;
+void ExpectAlmostEverySampleWithItsOwnName(const RealTake& take) {
+  const fs::path path = fs::path(OPTICAP_SHARED_DATA_DIR) / "c3d" / take.file;
   if (!fs::exists(path)) GTEST_SKIP() << "real test data missing: " << path << " (set OPTICAP_SHARED_DATA_DIR)";
   const core::MarkerTrajectories truth = io::TrajectoriesFromC3d(io::ReadC3d(path));
 
@@ -44,12 +46,12 @@ TEST_P(LabelRealTake, DISABLED_LabelsAlmostEverySampleWithItsOwnName) {
   cutting.max_cut_frames = 1200;
   const TestTracks tracks = ShuffledTracksWithGhosts(truth, cutting, 12, random);
 
-  const LabellingTemplate labelling = BuiltInLabellingTemplate(GetParam().markerset);
+  const LabellingTemplate labelling = BuiltInLabellingTemplate(take.markerset);
   LabellingReport report;
   const core::MarkerTrajectories result =
       LabelTracks(tracks.tracks, labelling, truth.FrameCount(), truth.RateHz(), {}, &report);
   const LabellingScore score = ScoreLabelling(TrackedTruth(truth, tracks), result, labelling);
-  std::cout << GetParam().file << " (" << GetParam().markerset << "): " << tracks.tracks.size() << " tracks, " << score.right << " / "
+  std::cout << take.file << " (" << take.markerset << "): " << tracks.tracks.size() << " tracks, " << score.right << " / "
             << score.truth_samples << " samples right (" << 100.0 * score.RightFraction() << " %), " << score.wrong
             << " wrong, scale " << report.scale << ", " << report.tracks_unlabelled << " tracks unlabelled, "
             << report.markers_never_found.size() << " markers never found, " << report.swaps_detected
@@ -63,17 +65,27 @@ TEST_P(LabelRealTake, DISABLED_LabelsAlmostEverySampleWithItsOwnName) {
   std::cout << "\n  never found:";
   for (const std::string& name : report.markers_never_found) std::cout << " " << name;
   std::cout << "\n";
-  RecordProperty("right_fraction", std::to_string(score.RightFraction()));
+  testing::Test::RecordProperty("right_fraction", std::to_string(score.RightFraction()));
   EXPECT_GE(score.RightFraction(), 0.999);
   EXPECT_EQ(score.wrong, 0);
   EXPECT_EQ(report.swaps_detected, 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, LabelRealTake,
-                         testing::Values(RealTake{"85_02.c3d", "cmu41"}, RealTake{"135_02.c3d", "cmu41"},
-                                         RealTake{"85_12.c3d", "cmu41"}, RealTake{"HDM_bd_05-01_01_120.c3d", "hdm05"},
+TEST_P(LabelRealTake, LabelsAlmostEverySampleWithItsOwnName) { ExpectAlmostEverySampleWithItsOwnName(GetParam()); }
+
+TEST_P(LabelRealTakeNotYet, DISABLED_LabelsAlmostEverySampleWithItsOwnName) {
+  ExpectAlmostEverySampleWithItsOwnName(GetParam());
+}
+
+std::string NameOfTake(const testing::TestParamInfo<RealTake>& info) { return TestNameOfFile(info.param.file); }
+
+INSTANTIATE_TEST_SUITE_P(Cmu, LabelRealTake, testing::Values(RealTake{"85_02.c3d", "cmu41"}), NameOfTake);
+
+INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, LabelRealTakeNotYet,
+                         testing::Values(RealTake{"135_02.c3d", "cmu41"}, RealTake{"85_12.c3d", "cmu41"},
+                                         RealTake{"HDM_bd_05-01_01_120.c3d", "hdm05"},
                                          RealTake{"HDM_mm_01-02_03_120.c3d", "hdm05"}),
-                         [](const testing::TestParamInfo<RealTake>& info) { return TestNameOfFile(info.param.file); });
+                         NameOfTake);
 
 }  // namespace
 }  // namespace opticap::triangulate

@@ -1,6 +1,7 @@
 #include "pose_identification.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -51,19 +52,31 @@ constexpr double kAbsentCostM = 0.12;
 constexpr double kMinAssignedShare = 0.8;
 constexpr double kMaxRmsM = 0.05;
 
-struct BodyPose {
-  double scale = 1.0;
-  std::vector<Eigen::Matrix3d> world_from_reference;  // per segment
-  std::vector<Eigen::Vector3d> joint_in_world;        // per segment: where its origin is
+// A segment placed: where its origin (the joint it turns about) is and how
+// it is turned from the reference pose.
+struct SegmentPose {
+  Eigen::Matrix3d world_from_reference = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d joint_in_world = Eigen::Vector3d::Zero();
+
+  // Where a point of the segment is, given in the reference pose, the
+  // segment's origin there being `origin_in_reference`, the body scaled by
+  // `scale`: joint + scale · R · (p − origin).
+  Eigen::Vector3d Place(double scale, const Eigen::Vector3d& origin_in_reference,
+                        const Eigen::Vector3d& p_in_reference) const {
+    return joint_in_world + scale * (world_from_reference * (p_in_reference - origin_in_reference));
+  }
 };
 
-Eigen::Vector3d PlaceMarker(const LabellingTemplate& t, const BodyPose& pose, int marker) {
-  const int s = t.segment_of_marker[static_cast<std::size_t>(marker)];
-  return pose.joint_in_world[static_cast<std::size_t>(s)] +
-         pose.scale * (pose.world_from_reference[static_cast<std::size_t>(s)] *
-                       (t.reference_in_world[static_cast<std::size_t>(marker)] -
-                        t.segments[static_cast<std::size_t>(s)].origin_in_world));
-}
+struct BodyPose {
+  double scale = 1.0;
+  std::vector<SegmentPose> segments;
+
+  Eigen::Vector3d PlaceMarker(const LabellingTemplate& t, int marker) const {
+    const auto s = static_cast<std::size_t>(t.segment_of_marker[static_cast<std::size_t>(marker)]);
+    return segments[s].Place(scale, t.segments[s].origin_in_world,
+                             t.reference_in_world[static_cast<std::size_t>(marker)]);
+  }
+};
 
 // Markers of the trunk and legs (see kTrunkHalfWidthM).
 std::vector<int> TrunkMarkers(const LabellingTemplate& t) {
@@ -87,51 +100,100 @@ std::vector<int> TrunkMarkers(const LabellingTemplate& t) {
   return markers;
 }
 
-// The template placed rigidly (root segment only): world = offset + scale ·
-// rotation · (reference − root origin).
+// The template placed rigidly, as its root segment is.
 struct RigidBody {
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  SegmentPose root;
   double scale = 1.0;
-  Eigen::Vector3d Place(const Eigen::Vector3d& reference, const Eigen::Vector3d& root) const {
-    return offset + scale * (rotation * (reference - root));
-  }
 };
+
+// Buffers the fits reuse, so that the loops over trials allocate nothing.
+struct FitBuffers {
+  std::vector<Eigen::Vector3d> reference, observed, expected;
+  std::vector<int> pairs, previous_pairs;
+  Eigen::MatrixXd cost;
+};
+
+// Pairs the `expected` marker positions one to one with the points, those
+// `taken` (when given) left out, for the least summed min(d² − capture², 0):
+// a pair no closer than the capture distance counts as none, and costs
+// capture². Writes per expected position its point or -1 to `point_of`;
+// returns the summed capped squared distance. When every position's nearest
+// point is nearer than any other and no two positions share it (as once the
+// trunk is nearly placed), those pairs are the assignment: no other reaches
+// the sum of the least costs.
+double AssignWithinCapture(std::span<const Eigen::Vector3d> expected, std::span<const Eigen::Vector3d> points,
+                           const std::vector<char>* taken, double capture2, Eigen::MatrixXd& cost,
+                           std::vector<int>& point_of) {
+  cost.resize(static_cast<Eigen::Index>(expected.size()), static_cast<Eigen::Index>(points.size()));
+  point_of.assign(expected.size(), -1);
+  bool distinct = true;
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    double least = 0.0;
+    bool tie = false;
+    for (std::size_t j = 0; j < points.size(); ++j) {
+      const double c =
+          taken != nullptr && (*taken)[j] ? 0.0 : std::min((points[j] - expected[i]).squaredNorm() - capture2, 0.0);
+      cost(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = c;
+      if (c < least) {
+        least = c;
+        point_of[i] = static_cast<int>(j);
+        tie = false;
+      } else if (c == least && c < 0.0) {
+        tie = true;
+      }
+    }
+    distinct = distinct && !tie;
+  }
+  for (std::size_t i = 0; i < expected.size() && distinct; ++i) {
+    for (std::size_t k = 0; k < i && distinct; ++k) distinct = point_of[i] < 0 || point_of[i] != point_of[k];
+  }
+  if (!distinct) {
+    const std::vector<int> pairs = MinCostAssignment(cost);
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+      const int j = pairs[i];
+      point_of[i] = j >= 0 && cost(static_cast<Eigen::Index>(i), j) < 0.0 ? j : -1;
+    }
+  }
+  double sum = 0.0;
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    const int j = point_of[i];
+    sum += (j >= 0 ? cost(static_cast<Eigen::Index>(i), j) : 0.0) + capture2;
+  }
+  return sum;
+}
 
 // Fits the trunk markers to the points from `body` by alternating a
 // one-to-one assignment (pairs farther than the capture distance left out)
-// and a rigid fit; returns the summed capped squared distance.
+// and a rigid fit; returns the summed capped squared distance. The same
+// pairs give the same fit, so the alternation stops when they repeat.
 double FitTrunk(const LabellingTemplate& t, std::span<const int> trunk, std::span<const Eigen::Vector3d> points,
-                RigidBody& body) {
-  const Eigen::Vector3d root = t.segments.front().origin_in_world;
+                RigidBody& body, FitBuffers& buffers) {
+  const Eigen::Vector3d& root = t.segments.front().origin_in_world;
   const double capture2 = std::pow(kTrunkCaptureM * body.scale, 2);
-  Eigen::MatrixXd cost(static_cast<Eigen::Index>(trunk.size()), static_cast<Eigen::Index>(points.size()));
+  std::vector<int>& pairs = buffers.pairs;
+  std::vector<int>& previous = buffers.previous_pairs;
+  previous.clear();
   double score = std::numeric_limits<double>::infinity();
   for (int iteration = 0; iteration < kTrunkIterations; ++iteration) {
-    for (std::size_t i = 0; i < trunk.size(); ++i) {
-      const Eigen::Vector3d expected = body.Place(t.reference_in_world[static_cast<std::size_t>(trunk[i])], root);
-      for (std::size_t j = 0; j < points.size(); ++j) {
-        cost(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
-            std::min((points[j] - expected).squaredNorm() - capture2, 0.0);
-      }
+    buffers.expected.clear();
+    for (const int m : trunk) {
+      buffers.expected.push_back(body.root.Place(body.scale, root, t.reference_in_world[static_cast<std::size_t>(m)]));
     }
-    const std::vector<int> pairs = MinCostAssignment(cost);
-    std::vector<Eigen::Vector3d> reference, observed;
-    score = 0.0;
+    score = AssignWithinCapture(buffers.expected, points, nullptr, capture2, buffers.cost, pairs);
+    if (pairs == previous) break;  // the body already holds this fit
+    buffers.reference.clear();
+    buffers.observed.clear();
     for (std::size_t i = 0; i < trunk.size(); ++i) {
-      const int j = pairs[i];
-      const double c = j >= 0 ? cost(static_cast<Eigen::Index>(i), j) : 0.0;
-      score += c + capture2;
-      if (j < 0 || c >= 0.0) continue;
-      reference.push_back(t.reference_in_world[static_cast<std::size_t>(trunk[i])]);
-      observed.push_back(points[static_cast<std::size_t>(j)]);
+      if (pairs[i] < 0) continue;
+      buffers.reference.push_back(t.reference_in_world[static_cast<std::size_t>(trunk[i])]);
+      buffers.observed.push_back(points[static_cast<std::size_t>(pairs[i])]);
     }
     const std::optional<SegmentPlacement> placement =
-        FitSegmentPlacement(reference, observed, body.scale, /*estimate_scale=*/false);
+        FitSegmentPlacement(buffers.reference, buffers.observed, body.scale, /*estimate_scale=*/false);
     if (!placement) break;
-    body.rotation = placement->world_from_reference;
-    body.offset = placement->observed_centroid +
-                  body.scale * (placement->world_from_reference * (root - placement->reference_centroid));
+    body.root.world_from_reference = placement->world_from_reference;
+    body.root.joint_in_world = placement->Place(root);
+    std::swap(pairs, previous);
   }
   return score;
 }
@@ -147,19 +209,43 @@ double TurnAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 
 struct SegmentChoice {
   std::vector<int> points;  // per segment marker, a point or -1
-  Eigen::Matrix3d world_from_reference = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d joint_in_world = Eigen::Vector3d::Zero();  // where the fit puts the segment's origin
+  std::vector<int> rank;    // per segment marker, 0 for none, else 1 + the point's place among the candidates
+  SegmentPose placed;       // where the fit puts the segment
   double cost = std::numeric_limits<double>::infinity();
+};
+
+// Where segment s hangs before its own markers are chosen: its joint where
+// the parent's pose puts it, and the parent's rotation.
+struct SegmentAnchor {
+  Eigen::Vector3d joint_in_world;
+  const Eigen::Matrix3d& parent_rotation;
+  double scale;
+};
+
+// One level of the search for a segment's points: the segment itself, or a
+// child of it looked ahead to.
+struct ChoiceBuffers {
+  std::vector<std::array<int, kMaxCandidates>> candidates;  // per segment marker
+  std::vector<int> candidate_count;
+  std::vector<std::pair<double, int>> near;
+  SegmentChoice trial, best;
+};
+
+struct PoseBuffers {
+  FitBuffers fit;
+  std::array<ChoiceBuffers, 2> levels;
 };
 
 // Places segment s about its joint, with the points `choice` gives its
 // markers; returns false when they cannot place it.
-bool PlaceSegment(const LabellingTemplate& t, int s, const BodyPose& pose, std::span<const Eigen::Vector3d> points,
-                  SegmentChoice& choice) {
+bool PlaceSegment(const LabellingTemplate& t, int s, const SegmentAnchor& anchor,
+                  std::span<const Eigen::Vector3d> points, SegmentChoice& choice, FitBuffers& buffers) {
   const LabellingSegment& segment = t.segments[static_cast<std::size_t>(s)];
-  const Eigen::Vector3d& joint = pose.joint_in_world[static_cast<std::size_t>(s)];
-  const Eigen::Matrix3d& parent_rotation = pose.world_from_reference[static_cast<std::size_t>(segment.parent)];
-  std::vector<Eigen::Vector3d> reference{segment.origin_in_world}, observed{joint};
+  const Eigen::Vector3d& joint = anchor.joint_in_world;
+  std::vector<Eigen::Vector3d>& reference = buffers.reference;
+  std::vector<Eigen::Vector3d>& observed = buffers.observed;
+  reference.assign(1, segment.origin_in_world);
+  observed.assign(1, joint);
   int farthest = -1;
   double farthest_m = 0.0;
   for (std::size_t k = 0; k < segment.markers.size(); ++k) {
@@ -173,86 +259,114 @@ bool PlaceSegment(const LabellingTemplate& t, int s, const BodyPose& pose, std::
       farthest = static_cast<int>(reference.size()) - 1;
     }
   }
+  SegmentPose& placed = choice.placed;
+  placed.joint_in_world = joint;
   if (farthest < 0) {
-    choice.world_from_reference = parent_rotation;
-    choice.joint_in_world = joint;
+    placed.world_from_reference = anchor.parent_rotation;
     return true;
   }
-  choice.joint_in_world = joint;
   if (reference.size() >= 4) {
     // Three or more markers place the segment by themselves: the joint,
     // placed from the template's proportions, may be centimetres off.
-    const std::optional<SegmentPlacement> free = FitSegmentPlacement(
-        std::span(reference).subspan(1), std::span(observed).subspan(1), pose.scale, /*estimate_scale=*/false);
+    const std::optional<SegmentPlacement> free =
+        FitSegmentPlacement(std::span(reference).subspan(1), std::span(observed).subspan(1), anchor.scale,
+                            /*estimate_scale=*/false);
     if (free) {
-      choice.world_from_reference = free->world_from_reference;
-      choice.joint_in_world = free->Place(segment.origin_in_world);
+      placed.world_from_reference = free->world_from_reference;
+      placed.joint_in_world = free->Place(segment.origin_in_world);
       return true;
     }
   }
   std::optional<SegmentPlacement> placement;
-  if (reference.size() >= 3) placement = FitSegmentPlacement(reference, observed, pose.scale, false);
+  if (reference.size() >= 3) placement = FitSegmentPlacement(reference, observed, anchor.scale, false);
   if (placement) {
-    choice.world_from_reference = placement->world_from_reference;
+    placed.world_from_reference = placement->world_from_reference;
   } else {
     // One marker (or markers in line with the joint): the shortest turn
     // from the parent's pose that points the farthest one at its point.
-    const Eigen::Vector3d from = parent_rotation * (reference[static_cast<std::size_t>(farthest)] - reference[0]);
+    const Eigen::Vector3d from =
+        anchor.parent_rotation * (reference[static_cast<std::size_t>(farthest)] - reference[0]);
     const Eigen::Vector3d to = observed[static_cast<std::size_t>(farthest)] - joint;
     if (from.norm() < 1e-9 || to.norm() < 1e-9) return false;
-    choice.world_from_reference = Align(from, to) * parent_rotation;
+    placed.world_from_reference = Align(from, to) * anchor.parent_rotation;
   }
   return true;
 }
 
-SegmentChoice ChooseSegmentPoints(const LabellingTemplate& t, int s, const BodyPose& pose,
-                                  std::span<const Eigen::Vector3d> points, const Eigen::MatrixXd* spread_m,
-                                  const std::vector<char>& taken, bool look_ahead);
+// The search for a segment's points skips a choice when a lower bound on
+// its cost (what its absent markers and its rigidity cost before any fit)
+// exceeds the best cost found by more than rounding could account for.
+constexpr double kBoundShare = 1e-9;
+bool SurelyAbove(double bound, double limit) { return bound * (1.0 - kBoundShare) > limit; }
+
+const SegmentChoice& ChooseSegmentPoints(const LabellingTemplate& t, int s, const SegmentAnchor& anchor,
+                                         std::span<const Eigen::Vector3d> points, const Eigen::MatrixXd* spread_m,
+                                         std::vector<char>& taken, bool look_ahead, double limit,
+                                         PoseBuffers& buffers);
 
 // What the best choices of segment s's children with markers cost when s
 // is placed as `choice` says: a segment's markers are chosen with the next
-// segment's in view, so that a foot does not take its toe's marker.
-double ChildrenCost(const LabellingTemplate& t, int s, const BodyPose& pose, std::span<const Eigen::Vector3d> points,
-                    const Eigen::MatrixXd* spread_m, const std::vector<char>& taken, const SegmentChoice& choice) {
+// segment's in view, so that a foot does not take its toe's marker. The
+// choice's points are taken meanwhile. Infinite when the sum surely exceeds
+// `limit` (the choice cannot be the best then).
+double ChildrenCost(const LabellingTemplate& t, int s, double scale, std::span<const Eigen::Vector3d> points,
+                    const Eigen::MatrixXd* spread_m, std::vector<char>& taken, const SegmentChoice& choice,
+                    double limit, PoseBuffers& buffers) {
   const LabellingSegment& segment = t.segments[static_cast<std::size_t>(s)];
   if (segment.children.empty()) return 0.0;
-  BodyPose placed = pose;
-  placed.world_from_reference[static_cast<std::size_t>(s)] = choice.world_from_reference;
-  placed.joint_in_world[static_cast<std::size_t>(s)] = choice.joint_in_world;
-  std::vector<char> now_taken = taken;
   for (const int j : choice.points) {
-    if (j >= 0) now_taken[static_cast<std::size_t>(j)] = 1;
+    if (j >= 0) taken[static_cast<std::size_t>(j)] = 1;
   }
   double cost = 0.0;
   for (const int c : segment.children) {
     const LabellingSegment& child = t.segments[static_cast<std::size_t>(c)];
     if (child.markers.empty()) continue;
-    placed.joint_in_world[static_cast<std::size_t>(c)] =
-        choice.joint_in_world +
-        pose.scale * (choice.world_from_reference * (child.origin_in_world - segment.origin_in_world));
-    cost += ChooseSegmentPoints(t, c, placed, points, spread_m, now_taken, /*look_ahead=*/false).cost;
+    const SegmentAnchor anchor{choice.placed.Place(scale, segment.origin_in_world, child.origin_in_world),
+                               choice.placed.world_from_reference, scale};
+    // With slack, so that a child's cost near the limit is found exactly.
+    const double child_limit = limit - cost + kBoundShare * std::abs(limit);
+    cost += ChooseSegmentPoints(t, c, anchor, points, spread_m, taken, /*look_ahead=*/false, child_limit, buffers)
+                .cost;
+    if (!(cost <= limit + kBoundShare * std::abs(limit))) {
+      cost = std::numeric_limits<double>::infinity();
+      break;
+    }
+  }
+  // Candidates are free points, so the choice's were free before.
+  for (const int j : choice.points) {
+    if (j >= 0) taken[static_cast<std::size_t>(j)] = 0;
   }
   return cost;
 }
 
 // Best points for segment s's markers (each may go without), its joint held
-// at the place the parent's pose puts it.
-SegmentChoice ChooseSegmentPoints(const LabellingTemplate& t, int s, const BodyPose& pose,
-                                  std::span<const Eigen::Vector3d> points, const Eigen::MatrixXd* spread_m,
-                                  const std::vector<char>& taken, bool look_ahead) {
+// at the place the parent's pose puts it. Of choices that cost the same, the
+// first in the order "no point, then the candidates nearest first" for each
+// marker in turn wins. The choices are tried in another order (candidates
+// before none, so that a good choice is found early and bounds the rest),
+// which finds the same best. The best's cost is infinite when it surely
+// exceeds `limit` (then no choice is made).
+const SegmentChoice& ChooseSegmentPoints(const LabellingTemplate& t, int s, const SegmentAnchor& anchor,
+                                         std::span<const Eigen::Vector3d> points, const Eigen::MatrixXd* spread_m,
+                                         std::vector<char>& taken, bool look_ahead, double limit,
+                                         PoseBuffers& buffers) {
   const LabellingSegment& segment = t.segments[static_cast<std::size_t>(s)];
-  const Eigen::Vector3d& joint = pose.joint_in_world[static_cast<std::size_t>(s)];
-  const Eigen::Matrix3d& parent_rotation = pose.world_from_reference[static_cast<std::size_t>(segment.parent)];
+  const Eigen::Vector3d& joint = anchor.joint_in_world;
+  const Eigen::Matrix3d& parent_rotation = anchor.parent_rotation;
   const std::size_t count = segment.markers.size();
+  ChoiceBuffers& level = buffers.levels[look_ahead ? 0 : 1];
 
-  std::vector<std::vector<int>> candidates(count);
+  level.candidates.resize(count);
+  level.candidate_count.assign(count, 0);
   for (std::size_t k = 0; k < count; ++k) {
     const Eigen::Vector3d offset =
-        pose.scale * (t.reference_in_world[static_cast<std::size_t>(segment.markers[k])] - segment.origin_in_world);
+        anchor.scale *
+        (t.reference_in_world[static_cast<std::size_t>(segment.markers[k])] - segment.origin_in_world);
     const double reach = offset.norm();
     const Eigen::Vector3d expected_direction = parent_rotation * offset;
     const Eigen::Vector3d expected = joint + expected_direction;
-    std::vector<std::pair<double, int>> near;
+    std::vector<std::pair<double, int>>& near = level.near;
+    near.clear();
     for (std::size_t j = 0; j < points.size(); ++j) {
       if (taken[j]) continue;
       const Eigen::Vector3d d = points[j] - joint;
@@ -264,70 +378,89 @@ SegmentChoice ChooseSegmentPoints(const LabellingTemplate& t, int s, const BodyP
       near.emplace_back((points[j] - expected).squaredNorm(), static_cast<int>(j));
     }
     std::sort(near.begin(), near.end());
-    if (near.size() > static_cast<std::size_t>(kMaxCandidates)) near.resize(kMaxCandidates);
-    for (const auto& [distance2, j] : near) candidates[k].push_back(j);
+    const std::size_t kept = std::min(near.size(), static_cast<std::size_t>(kMaxCandidates));
+    for (std::size_t i = 0; i < kept; ++i) level.candidates[k][i] = near[i].second;
+    level.candidate_count[k] = static_cast<int>(kept);
   }
 
-  SegmentChoice best;
-  SegmentChoice trial;
+  SegmentChoice& best = level.best;
+  SegmentChoice& trial = level.trial;
+  best.points.clear();
+  best.cost = std::numeric_limits<double>::infinity();
   trial.points.assign(count, -1);
-  const double absent2 = std::pow(kAbsentCostM * pose.scale, 2);
-  // Every distinct choice of candidates (or none) for the markers in turn.
+  trial.rank.assign(count, 0);
+  const double absent2 = std::pow(kAbsentCostM * anchor.scale, 2);
+  const auto rigidity = [&](int a, int b) {
+    if (spread_m == nullptr) return 0.0;
+    const double spread = (*spread_m)(a, b);
+    return spread > kRigidSpreadM ? kRigidityWeight * std::pow(spread - kRigidSpreadM, 2) : 0.0;
+  };
+  // Below this a choice may still matter.
+  const auto bar = [&]() { return std::min(best.cost, limit); };
+  const auto beats_best = [&](double cost) {
+    return cost < best.cost || (cost == best.cost && !best.points.empty() && trial.rank < best.rank);
+  };
   auto evaluate = [&]() {
-    if (!PlaceSegment(t, s, pose, points, trial)) return;
+    if (!PlaceSegment(t, s, anchor, points, trial, buffers.fit)) return;
     double cost = 0.0;
     for (std::size_t k = 0; k < count; ++k) {
       if (trial.points[k] < 0) {
         cost += absent2;
         continue;
       }
-      const Eigen::Vector3d placed =
-          trial.joint_in_world + pose.scale * (trial.world_from_reference *
-                                (t.reference_in_world[static_cast<std::size_t>(segment.markers[k])] -
-                                 segment.origin_in_world));
+      const Eigen::Vector3d placed = trial.placed.Place(
+          anchor.scale, segment.origin_in_world, t.reference_in_world[static_cast<std::size_t>(segment.markers[k])]);
       cost += (placed - points[static_cast<std::size_t>(trial.points[k])]).squaredNorm();
     }
-    if (spread_m != nullptr) {
-      // Markers of one segment keep their distances while the body moves.
-      for (std::size_t a = 0; a < count; ++a) {
-        for (std::size_t b = a + 1; b < count; ++b) {
-          if (trial.points[a] < 0 || trial.points[b] < 0) continue;
-          const double spread = (*spread_m)(trial.points[a], trial.points[b]);
-          if (spread > kRigidSpreadM) cost += kRigidityWeight * std::pow(spread - kRigidSpreadM, 2);
-        }
+    // Markers of one segment keep their distances while the body moves.
+    for (std::size_t a = 0; a < count; ++a) {
+      for (std::size_t b = a + 1; b < count; ++b) {
+        if (trial.points[a] >= 0 && trial.points[b] >= 0) cost += rigidity(trial.points[a], trial.points[b]);
       }
     }
-    const double drift = (trial.joint_in_world - joint).norm() - kJointDriftM * pose.scale;
+    const double drift = (trial.placed.joint_in_world - joint).norm() - kJointDriftM * anchor.scale;
     if (drift > 0.0) cost += drift * drift;
-    if (TurnAngle(parent_rotation, trial.world_from_reference) > segment.max_turn_rad + kTurnSlackRad) return;
-    if (look_ahead && cost < best.cost) cost += ChildrenCost(t, s, pose, points, spread_m, taken, trial);
-    if (cost < best.cost) {
+    if (TurnAngle(parent_rotation, trial.placed.world_from_reference) > segment.max_turn_rad + kTurnSlackRad) {
+      return;
+    }
+    if (look_ahead && beats_best(cost)) {
+      const double children_limit = best.cost - cost + kBoundShare * std::abs(best.cost);
+      cost += ChildrenCost(t, s, anchor.scale, points, spread_m, taken, trial, children_limit, buffers);
+    }
+    if (beats_best(cost)) {
       best = trial;
       best.cost = cost;
     }
   };
-  auto recurse = [&](auto&& self, std::size_t k) -> void {
+  // Marker k onwards, `bound` the cost of the choices before it.
+  auto recurse = [&](auto&& self, std::size_t k, double bound) -> void {
+    if (SurelyAbove(bound, bar())) return;
     if (k == count) {
       evaluate();
       return;
     }
-    trial.points[k] = -1;
-    self(self, k + 1);
-    for (const int j : candidates[k]) {
-      if (std::find(trial.points.begin(), trial.points.begin() + static_cast<std::ptrdiff_t>(k), j) !=
-          trial.points.begin() + static_cast<std::ptrdiff_t>(k)) {
-        continue;
+    for (int i = 0; i < level.candidate_count[k]; ++i) {
+      const int j = level.candidates[k][static_cast<std::size_t>(i)];
+      double with = bound;
+      bool used = false;
+      for (std::size_t a = 0; a < k && !used; ++a) {
+        used = trial.points[a] == j;
+        if (trial.points[a] >= 0) with += rigidity(trial.points[a], j);
       }
+      if (used) continue;
       trial.points[k] = j;
-      self(self, k + 1);
+      trial.rank[k] = i + 1;
+      self(self, k + 1, with);
     }
     trial.points[k] = -1;
+    trial.rank[k] = 0;
+    self(self, k + 1, bound + absent2);
   };
-  recurse(recurse, 0);
+  recurse(recurse, 0, 0.0);
+  if (!(best.cost <= limit)) best.cost = std::numeric_limits<double>::infinity();
   if (best.points.empty()) {
     best.points.assign(count, -1);
-    best.world_from_reference = parent_rotation;
-    best.joint_in_world = joint;
+    best.placed = {parent_rotation, joint};
   }
   return best;
 }
@@ -340,48 +473,43 @@ struct PoseResult {
 
 // The walk down the segment tree from a placed root.
 PoseResult Walk(const LabellingTemplate& t, const RigidBody& body, std::span<const Eigen::Vector3d> points,
-                const Eigen::MatrixXd* spread_m) {
+                const Eigen::MatrixXd* spread_m, PoseBuffers& buffers) {
   PoseResult result;
   result.point_of_marker.assign(static_cast<std::size_t>(t.MarkerCount()), -1);
   BodyPose& pose = result.pose;
   pose.scale = body.scale;
-  pose.world_from_reference.assign(t.segments.size(), body.rotation);
-  pose.joint_in_world.assign(t.segments.size(), Eigen::Vector3d::Zero());
-  const Eigen::Vector3d root = t.segments.front().origin_in_world;
+  pose.segments.assign(t.segments.size(), SegmentPose{body.root.world_from_reference, Eigen::Vector3d::Zero()});
+  const Eigen::Vector3d& root = t.segments.front().origin_in_world;
   std::vector<char> taken(points.size(), 0);
   const double capture2 = std::pow(kTrunkCaptureM * body.scale, 2);
   for (int s = 0; s < t.SegmentCount(); ++s) {
     const LabellingSegment& segment = t.segments[static_cast<std::size_t>(s)];
+    SegmentPose& placed = pose.segments[static_cast<std::size_t>(s)];
     if (segment.parent < 0) {
       // A root: its markers to the nearest free points of the rigid fit.
-      pose.joint_in_world[static_cast<std::size_t>(s)] = body.Place(segment.origin_in_world, root);
-      Eigen::MatrixXd cost(static_cast<Eigen::Index>(segment.markers.size()),
-                           static_cast<Eigen::Index>(points.size()));
-      for (std::size_t k = 0; k < segment.markers.size(); ++k) {
-        const Eigen::Vector3d expected =
-            body.Place(t.reference_in_world[static_cast<std::size_t>(segment.markers[k])], root);
-        for (std::size_t j = 0; j < points.size(); ++j) {
-          cost(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(j)) =
-              taken[j] ? 0.0 : std::min((points[j] - expected).squaredNorm() - capture2, 0.0);
-        }
+      placed.joint_in_world = body.root.Place(body.scale, root, segment.origin_in_world);
+      buffers.fit.expected.clear();
+      for (const int m : segment.markers) {
+        buffers.fit.expected.push_back(
+            body.root.Place(body.scale, root, t.reference_in_world[static_cast<std::size_t>(m)]));
       }
-      const std::vector<int> pairs = MinCostAssignment(cost);
+      AssignWithinCapture(buffers.fit.expected, points, &taken, capture2, buffers.fit.cost, buffers.fit.pairs);
       for (std::size_t k = 0; k < segment.markers.size(); ++k) {
-        const int j = pairs[k];
-        if (j < 0 || cost(static_cast<Eigen::Index>(k), j) >= 0.0) continue;
+        const int j = buffers.fit.pairs[k];
+        if (j < 0) continue;
         result.point_of_marker[static_cast<std::size_t>(segment.markers[k])] = j;
         taken[static_cast<std::size_t>(j)] = 1;
       }
       continue;
     }
-    const int parent = segment.parent;
-    pose.joint_in_world[static_cast<std::size_t>(s)] =
-        pose.joint_in_world[static_cast<std::size_t>(parent)] +
-        pose.scale * (pose.world_from_reference[static_cast<std::size_t>(parent)] *
-                      (segment.origin_in_world - t.segments[static_cast<std::size_t>(parent)].origin_in_world));
-    const SegmentChoice choice = ChooseSegmentPoints(t, s, pose, points, spread_m, taken, /*look_ahead=*/true);
-    pose.world_from_reference[static_cast<std::size_t>(s)] = choice.world_from_reference;
-    pose.joint_in_world[static_cast<std::size_t>(s)] = choice.joint_in_world;
+    const auto parent = static_cast<std::size_t>(segment.parent);
+    const SegmentAnchor anchor{pose.segments[parent].Place(pose.scale, t.segments[parent].origin_in_world,
+                                                           segment.origin_in_world),
+                               pose.segments[parent].world_from_reference, pose.scale};
+    const SegmentChoice& choice =
+        ChooseSegmentPoints(t, s, anchor, points, spread_m, taken, /*look_ahead=*/true,
+                            std::numeric_limits<double>::infinity(), buffers);
+    placed = choice.placed;
     for (std::size_t k = 0; k < segment.markers.size(); ++k) {
       const int j = choice.points[k];
       if (j < 0) continue;
@@ -392,7 +520,7 @@ PoseResult Walk(const LabellingTemplate& t, const RigidBody& body, std::span<con
   const double absent2 = std::pow(kAbsentCostM * body.scale, 2);
   for (int m = 0; m < t.MarkerCount(); ++m) {
     const int j = result.point_of_marker[static_cast<std::size_t>(m)];
-    result.cost += j < 0 ? absent2 : (PlaceMarker(t, pose, m) - points[static_cast<std::size_t>(j)]).squaredNorm();
+    result.cost += j < 0 ? absent2 : (pose.PlaceMarker(t, m) - points[static_cast<std::size_t>(j)]).squaredNorm();
   }
   return result;
 }
@@ -427,16 +555,18 @@ std::optional<PoseIdentification> IdentifyStandingPose(const LabellingTemplate& 
   const Eigen::Vector3d root = t.segments.front().origin_in_world;
 
   // Every heading and scale places the trunk; the best few are walked.
+  PoseBuffers buffers;
   std::vector<std::pair<double, RigidBody>> placed;
   for (const double factor : kScaleFactors) {
     const double scale = height_scale * factor;
     for (int h = 0; h < kHeadings; ++h) {
       RigidBody body;
       body.scale = scale;
-      body.rotation =
+      body.root.world_from_reference =
           Eigen::AngleAxisd(2.0 * std::numbers::pi * h / kHeadings, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      body.offset = Eigen::Vector3d(xs[xs.size() / 2], ys[ys.size() / 2], low + scale * (root.z() - template_low));
-      const double score = FitTrunk(t, trunk, points_in_world, body);
+      body.root.joint_in_world =
+          Eigen::Vector3d(xs[xs.size() / 2], ys[ys.size() / 2], low + scale * (root.z() - template_low));
+      const double score = FitTrunk(t, trunk, points_in_world, body, buffers.fit);
       placed.emplace_back(score / (scale * scale), body);
     }
   }
@@ -445,7 +575,7 @@ std::optional<PoseIdentification> IdentifyStandingPose(const LabellingTemplate& 
   best.cost = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < std::min<std::size_t>(placed.size(), kWalkedPlacements); ++i) {
     RigidBody body = placed[i].second;
-    PoseResult result = Walk(t, body, points_in_world, spread_m);
+    PoseResult result = Walk(t, body, points_in_world, spread_m, buffers);
     // The root again from its own markers alone, then another walk.
     for (int round = 0; round < kRootRounds; ++round) {
       std::vector<Eigen::Vector3d> reference, observed;
@@ -459,9 +589,8 @@ std::optional<PoseIdentification> IdentifyStandingPose(const LabellingTemplate& 
           FitSegmentPlacement(reference, observed, body.scale, /*estimate_scale=*/false);
       if (!root_fit) break;
       RigidBody refitted = body;
-      refitted.rotation = root_fit->world_from_reference;
-      refitted.offset = root_fit->Place(root);
-      PoseResult again = Walk(t, refitted, points_in_world, spread_m);
+      refitted.root = {root_fit->world_from_reference, root_fit->Place(root)};
+      PoseResult again = Walk(t, refitted, points_in_world, spread_m, buffers);
       if (!(again.cost < result.cost)) break;
       result = std::move(again);
       body = refitted;
@@ -477,7 +606,7 @@ std::optional<PoseIdentification> IdentifyStandingPose(const LabellingTemplate& 
     const int j = best.point_of_marker[static_cast<std::size_t>(m)];
     if (j < 0) continue;
     ++identification.assigned;
-    sum2 += (PlaceMarker(t, best.pose, m) - points_in_world[static_cast<std::size_t>(j)]).squaredNorm();
+    sum2 += (best.pose.PlaceMarker(t, m) - points_in_world[static_cast<std::size_t>(j)]).squaredNorm();
   }
   identification.rms_m = std::sqrt(sum2 / std::max(1, identification.assigned));
   if (identification.assigned < kMinAssignedShare * t.MarkerCount()) return std::nullopt;

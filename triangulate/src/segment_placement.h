@@ -1,7 +1,9 @@
 #pragma once
 // Where a rigid segment is at one frame, from the points of it that are seen
 // there: the proper rotation (and optionally the scale) that best carries
-// the points' reference-pose positions onto their observed ones (Kabsch).
+// the points' reference-pose positions onto their observed ones (Kabsch's
+// problem, solved by Horn's unit quaternion; by the SVD where that is
+// poorly determined).
 
 #include <optional>
 #include <span>

@@ -19,6 +19,10 @@ constexpr double kContinuityGrowthM = 0.002;  // per frame of gap
 constexpr double kMaxAccelerationMPerS2 = 10.0;
 constexpr int kMaxGrowthPasses = 6;
 constexpr double kClearMargin = 4.0;  // a second best this much worse is clearly worse
+// A label a track continues across a short gap (see Fit::close_continuity)
+// is accepted up to this many times accept_cost: the marker has moved on
+// from where the pair distances were learned, but it is the same marker.
+constexpr double kContinuedAcceptFactor = 3.0;
 constexpr std::int64_t kCloseGapFrames = 5;
 constexpr int kMinDistances = 6;
 
@@ -202,6 +206,7 @@ int GrowLabels(const LabelPairModel& model, const LabellingOptions& options, Lab
       const TrackProbe probe = ProbeTrack(workspace, t);
       double best = std::numeric_limits<double>::infinity(), second = best;
       int best_marker = -1;
+      bool best_continues = false;
       for (int m = 0; m < workspace.MarkerCount(); ++m) {
         if (!workspace.LabelFree(m, workspace.First(t), workspace.End(t))) continue;
         const Fit fit = FitCost(workspace, model, options, t, probe, m);
@@ -212,11 +217,13 @@ int GrowLabels(const LabelPairModel& model, const LabellingOptions& options, Lab
           second = best;
           best = cost;
           best_marker = m;
+          best_continues = fit.close_continuity;
         } else if (cost < second) {
           second = cost;
         }
       }
-      if (best_marker < 0 || !(best <= options.accept_cost)) continue;
+      const double accept = (best_continues ? kContinuedAcceptFactor : 1.0) * options.accept_cost;
+      if (best_marker < 0 || !(best <= accept)) continue;
       if (!(second >= options.ambiguity_ratio * best || second - best >= kClearMargin)) continue;
       workspace.Assign(t, best_marker);
       ++assigned;
