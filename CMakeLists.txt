@@ -20,6 +20,17 @@ if(OPTICAP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# lld links several times faster than GNU ld, which counts for the many test
+# executables (the ASan ones most); scripts/install-deps.sh installs it.
+option(OPTICAP_USE_LLD "Link with lld where the compiler can use it" ON)
+if(OPTICAP_USE_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX -fuse-ld=lld OPTICAP_HAVE_LLD)
+  if(OPTICAP_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(OpticapHelpers)
 
@@ -39,6 +50,8 @@ endif()
 # Real data shipped beside the repository (see ../shared/data/README.md).
 set(OPTICAP_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
     CACHE PATH "Folder holding the real captures used by the tests")
+# After OPTICAP_SHARED_DATA_DIR: the test header is made with it defined.
+opticap_add_test_pch()
 
 add_subdirectory(core)
 add_subdirectory(io)

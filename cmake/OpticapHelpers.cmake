@@ -8,6 +8,16 @@ function(opticap_add_library dir)
   target_include_directories(opticap_${dir} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
   target_link_libraries(opticap_${dir} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  # With clang (the sanitizer build), Eigen and the common std headers are
+  # precompiled once for the library (cmake/library_pch.h), each library with
+  # its own flags. Making the header costs about what parsing it in four
+  # sources does, so small libraries go without. Not with GCC: at -O3 it then
+  # warns (-Warray-bounds, inside std::string) on io/src/c3d_preamble.cc,
+  # which it does not without the precompiled header.
+  list(LENGTH ARG_SOURCES source_count)
+  if(source_count GREATER_EQUAL 8 AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    target_precompile_headers(opticap_${dir} PRIVATE ${PROJECT_SOURCE_DIR}/cmake/library_pch.h)
+  endif()
 endfunction()
 
 # opticap_add_test(dir name SOURCES ... DEPS ... [LABELS label])
@@ -20,9 +30,7 @@ function(opticap_add_test dir name)
   set(target ${dir}_${name})
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
-  target_compile_definitions(${target} PRIVATE
-    OPTICAP_SHARED_DATA_DIR="${OPTICAP_SHARED_DATA_DIR}"
-    OPTICAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  opticap_test_compile_settings(${target})
   # One label per test: the folder, or the LABELS given (e.g. real_data).
   # (gtest_discover_tests of CMake 3.25 flattens a list given in PROPERTIES,
   # so a test cannot carry two.)
@@ -46,7 +54,42 @@ function(opticap_add_test_support name)
   endif()
   add_library(${name} STATIC ${ARG_SOURCES})
   target_link_libraries(${name} PUBLIC ${ARG_DEPS} GTest::gtest GTest::gmock)
-  target_compile_definitions(${name} PRIVATE
+  opticap_test_compile_settings(${name})
+endfunction()
+
+# opticap_add_test_pch()
+# Declares opticap_test_pch, which precompiles cmake/test_pch.h (GoogleTest,
+# Eigen, common std headers) once per build tree; the targets of
+# opticap_add_test and opticap_add_test_support reuse that one header rather
+# than parsing those headers again in every test file.
+# Configure with -DCMAKE_DISABLE_PRECOMPILE_HEADERS=ON to build without it
+# (e.g. to check that each test file includes what it uses).
+function(opticap_add_test_pch)
+  if(NOT OPTICAP_BUILD_TESTS)
+    return()
+  endif()
+  add_library(opticap_test_pch OBJECT ${PROJECT_SOURCE_DIR}/cmake/test_pch.cc)
+  target_link_libraries(opticap_test_pch PRIVATE GTest::gtest GTest::gmock Eigen3::Eigen)
+  opticap_test_compile_settings(opticap_test_pch)
+endfunction()
+
+# opticap_test_compile_settings(target)
+# What every test target compiles with. A precompiled header is only valid
+# with the flags and macros it was made with, so opticap_test_pch and the
+# targets reusing it all get theirs here. Where they differ, clang stops with
+# an error; GCC would fall back to parsing the headers, silently but for
+# -Winvalid-pch, which is made an error too.
+function(opticap_test_compile_settings target)
+  target_compile_definitions(${target} PRIVATE
     OPTICAP_SHARED_DATA_DIR="${OPTICAP_SHARED_DATA_DIR}"
     OPTICAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Test code at -O1 in Release: it compiles in about 70% of the time of -O3,
+  # and the tests run as fast, their time being spent in the libraries they
+  # call, which stay at -O3.
+  target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1> $<$<CXX_COMPILER_ID:GNU>:-Werror=invalid-pch>)
+  if(target STREQUAL "opticap_test_pch")
+    target_precompile_headers(opticap_test_pch PRIVATE ${PROJECT_SOURCE_DIR}/cmake/test_pch.h)
+  else()
+    target_precompile_headers(${target} REUSE_FROM opticap_test_pch)
+  endif()
 endfunction()

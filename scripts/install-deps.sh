@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  cmake make ninja-build pkg-config g++ clang libclang-rt-14-dev
+  cmake make ninja-build pkg-config g++ clang libclang-rt-14-dev lld
   libgtest-dev libgmock-dev libbenchmark-dev
   libeigen3-dev libceres-dev libopencv-dev libapriltag-dev libglm-dev
   libaravis-dev libusb-1.0-0-dev

@@ -54,4 +54,6 @@ cmake --build build-sanitize -j"$jobs" --target $sanitize_targets
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize -j"$jobs" --output-on-failure --timeout 900 -LE fuzz \
   -R '^(core|io|tests)/|^synthetic/(capture_test|seeded_random_test)[.]' -E '^tests/cli_synth_test[.]'
-ctest --test-dir build-sanitize --output-on-failure -L fuzz --timeout 900
+# Each fuzzer runs on one core, for a bounded number of runs or seconds; two
+# at a time take half the time.
+ctest --test-dir build-sanitize -j"$jobs" --output-on-failure -L fuzz --timeout 900
