@@ -49,9 +49,9 @@ constexpr const char* kHelp =
     "                          recording's by name)\n"
     "  --obs OBS.ocob          the observation recording\n"
     "  --out TAKE.c3d          the take to write\n"
-    "  --markerset NAME|FILE   label with a marker set: a built-in (cmu41, hdm05)\n"
-    "                          or a template file (docs/formats.md); without it the\n"
-    "                          trajectories stay unlabelled (*0, *1, ...)\n"
+    "  --markerset NAME|FILE   label with a marker set: a built-in (cmu41, hdm05,\n"
+    "                          generic) or a template file (docs/formats.md); without\n"
+    "                          it the trajectories stay unlabelled (*0, *1, ...)\n"
     "  --fill-gaps N           fill gaps of up to N frames (default 10, 0: none)\n"
     "  --keep-unlabelled       with --markerset, also write what no label fits\n"
     "  --report FILE.json      the summary and every count as JSON\n";

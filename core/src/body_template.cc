@@ -38,6 +38,18 @@ void CheckJoint(const std::string& where, const Joint& joint) {
   }
 }
 
+// The built-in templates by name, in the order BuiltInBodyTemplateNames
+// lists them.
+struct BuiltIn {
+  std::string_view name;
+  BodyTemplate (*make)(const BodyTemplateOptions&);
+};
+constexpr BuiltIn kBuiltIns[] = {
+    {"cmu41", MakeCmu41Template},
+    {"hdm05", MakeHdm05Template},
+    {"generic", MakeGenericTemplate},
+};
+
 }  // namespace
 
 void BodyTemplate::Check() const {
@@ -80,13 +92,18 @@ void BodyTemplateOptions::Check() const {
 }
 
 const std::vector<std::string_view>& BuiltInBodyTemplateNames() {
-  static const std::vector<std::string_view> names = {"cmu41", "hdm05"};
+  static const std::vector<std::string_view> names = [] {
+    std::vector<std::string_view> all;
+    for (const BuiltIn& built_in : kBuiltIns) all.push_back(built_in.name);
+    return all;
+  }();
   return names;
 }
 
 BodyTemplate BuiltInBodyTemplate(std::string_view name, const BodyTemplateOptions& options) {
-  if (name == "cmu41") return MakeCmu41Template(options);
-  if (name == "hdm05") return MakeHdm05Template(options);
+  for (const BuiltIn& built_in : kBuiltIns) {
+    if (built_in.name == name) return built_in.make(options);
+  }
   std::string known;
   for (const std::string_view built_in : BuiltInBodyTemplateNames()) {
     if (!known.empty()) known += ", ";

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -49,15 +50,20 @@ struct CapsuleTemplate {
   double radius_m;
 };
 
-// A marker of the template: the landmark's approximate position, pushed onto
-// the surface of its joint's capsule (plus the marker radius and standoff),
-// or, for a marker measured on a real suit, the marker's centre as given.
-struct MarkerTemplate {
-  std::string label;
+// Where a marker of the template sits: the landmark's approximate position,
+// pushed onto the surface of its joint's capsule (plus the marker radius and
+// standoff), or, for a marker measured on a real suit, the marker's centre as
+// given.
+struct Landmark {
   std::string joint;
   Eigen::Vector3d near;
   double standoff_m = 0.0;
   bool on_capsule = true;
+};
+
+struct MarkerTemplate {
+  std::string label;
+  Landmark landmark;
 };
 
 std::string Mirrored(const std::string& name) {
@@ -86,13 +92,19 @@ JointTemplate MirroredJoint(const JointTemplate& left) {
   return right;
 }
 
-JointTemplate Ball(std::string name, std::string parent, Eigen::Vector3d position, EulerOrder order,
-                   Range x, Range y, Range z) {
+// A joint of `type` at `position`, with no axes or limits of its own yet.
+JointTemplate Placed(std::string name, std::string parent, const Eigen::Vector3d& position, JointType type) {
   JointTemplate joint;
   joint.name = std::move(name);
   joint.parent = std::move(parent);
   joint.position = position;
-  joint.type = JointType::kBall;
+  joint.type = type;
+  return joint;
+}
+
+JointTemplate Ball(std::string name, std::string parent, const Eigen::Vector3d& position, EulerOrder order,
+                   Range x, Range y, Range z) {
+  JointTemplate joint = Placed(std::move(name), std::move(parent), position, JointType::kBall);
   joint.order = order;
   joint.x = x;
   joint.y = y;
@@ -100,39 +112,26 @@ JointTemplate Ball(std::string name, std::string parent, Eigen::Vector3d positio
   return joint;
 }
 
-JointTemplate Hinge(std::string name, std::string parent, Eigen::Vector3d position, Eigen::Vector3d axis,
-                    Range range) {
-  JointTemplate joint;
-  joint.name = std::move(name);
-  joint.parent = std::move(parent);
-  joint.position = position;
-  joint.type = JointType::kHinge;
+JointTemplate Hinge(std::string name, std::string parent, const Eigen::Vector3d& position,
+                    const Eigen::Vector3d& axis, Range range) {
+  JointTemplate joint = Placed(std::move(name), std::move(parent), position, JointType::kHinge);
   joint.axis_a = axis;
   joint.x = range;
   return joint;
 }
 
-JointTemplate Universal(std::string name, std::string parent, Eigen::Vector3d position, Eigen::Vector3d axis_a,
-                        Range range_a, Eigen::Vector3d axis_b, Range range_b) {
-  JointTemplate joint;
-  joint.name = std::move(name);
-  joint.parent = std::move(parent);
-  joint.position = position;
+// A hinge about axis_a with a second axis, axis_b, after it.
+JointTemplate Universal(std::string name, std::string parent, const Eigen::Vector3d& position,
+                        const Eigen::Vector3d& axis_a, Range range_a, const Eigen::Vector3d& axis_b, Range range_b) {
+  JointTemplate joint = Hinge(std::move(name), std::move(parent), position, axis_a, range_a);
   joint.type = JointType::kUniversal;
-  joint.axis_a = axis_a;
-  joint.x = range_a;
   joint.axis_b = axis_b;
   joint.y = range_b;
   return joint;
 }
 
-JointTemplate EndSite(const std::string& parent, Eigen::Vector3d position) {
-  JointTemplate joint;
-  joint.name = parent + "/EndSite";
-  joint.parent = parent;
-  joint.position = position;
-  joint.type = JointType::kFixed;
-  return joint;
+JointTemplate EndSite(const std::string& parent, const Eigen::Vector3d& position) {
+  return Placed(parent + "/EndSite", parent, position, JointType::kFixed);
 }
 
 // Left leg, trunk and head, left arm; the right limbs are mirrored copies.
@@ -215,63 +214,96 @@ std::vector<CapsuleTemplate> CapsulesTemplate() {
   return capsules;
 }
 
-std::vector<MarkerTemplate> Cmu41MarkersTemplate() {
-  // Left-side landmarks; the right side mirrors them except where a real
-  // suit is asymmetric (thigh, shank, upper-arm and forearm markers at other
-  // heights, RBAC on the right scapula only).
-  const std::map<std::string, MarkerTemplate> left = {
-      {"FWT", {"LFWT", "Hips", {0.11, -0.10, 0.99}}},          // anterior superior iliac spine
-      {"BWT", {"LBWT", "Hips", {0.057, 0.10, 1.01}}},           // posterior superior iliac spine
-      {"THI", {"LTHI", "LeftUpLeg", {0.17, -0.05, 0.72}}},     // lateral thigh, low on the left
-      {"KNE", {"LKNE", "LeftUpLeg", {0.16, 0.0, 0.50}}},       // lateral femoral epicondyle
-      {"SHN", {"LSHN", "LeftLeg", {0.14, -0.04, 0.33}}},       // lateral shank, low on the left
-      {"ANK", {"LANK", "LeftLeg", {0.135, 0.0, 0.075}}},       // lateral malleolus
-      {"HEE", {"LHEE", "LeftFoot", {0.09, 0.10, 0.03}}},       // calcaneus, back of the heel
-      {"MT5", {"LMT5", "LeftFoot", {0.14, -0.145, 0.02}}},    // fifth metatarsal head
-      {"TOE", {"LTOE", "LeftToeBase", {0.08, -0.165, 0.06}}},  // over the second metatarsal head
-      {"FHD", {"LFHD", "Head", {0.073, -0.08, 1.64}}},        // front of the head, temple
-      {"BHD", {"LBHD", "Head", {0.056, 0.075, 1.57}}},        // back of the head
-      {"SHO", {"LSHO", "LeftShoulder", {0.178, 0.0, 1.48}}},   // acromion
-      {"UPA", {"LUPA", "LeftArm", {0.345, 0.01, 1.48}}},        // lateral upper arm, near the elbow on the left
-      {"ELB", {"LELB", "LeftArm", {0.46, 0.0, 1.47}}},         // lateral humeral epicondyle
-      {"FRM", {"LFRM", "LeftForeArm", {0.58, 0.02, 1.47}}},    // dorsal forearm, near the wrist on the left
-      {"WRA", {"LWRA", "LeftForeArm", {0.72, -0.10, 1.42}, kWristBarStandoffM}},  // wrist bar, thumb side
-      {"WRB", {"LWRB", "LeftForeArm", {0.72, 0.10, 1.42}, kWristBarStandoffM}},   // wrist bar, little-finger side
-      {"FIN", {"LFIN", "LeftHand", {0.80, -0.025, 1.45}}},     // second metacarpal head, dorsum
+// Landmarks by key. In a table of left-side landmarks a key names a left
+// and a right marker ("FWT": LFWT and RFWT); in a table of markers on the
+// midline (or on one side only) it is the marker's label.
+using LandmarksByKey = std::map<std::string, Landmark>;
+// Right-side markers that do not mirror their left one, by key: the
+// landmark's position on the right (world, template height).
+using NearByKey = std::map<std::string, Eigen::Vector3d>;
+
+// The markers of `labels`, in that order: a label of `centre_by_label` as
+// given there, any other "L<key>" as left_by_key[key] and "R<key>" as the
+// same mirrored to the right (x → −x, on the Right… joint), or placed near
+// right_exceptions[key] when that holds the key.
+std::vector<MarkerTemplate> MarkersInOrder(std::span<const std::string_view> labels, const LandmarksByKey& left_by_key,
+                                           const LandmarksByKey& centre_by_label,
+                                           const NearByKey& right_exceptions = {}) {
+  std::vector<MarkerTemplate> markers;
+  markers.reserve(labels.size());
+  for (const std::string_view label : labels) {
+    const std::string text(label);
+    const auto centre = centre_by_label.find(text);
+    if (centre != centre_by_label.end()) {
+      markers.push_back({text, centre->second});
+      continue;
+    }
+    const std::string key = text.substr(1);
+    Landmark landmark = left_by_key.at(key);
+    if (text[0] == 'R') {
+      landmark.joint = Mirrored(landmark.joint);
+      const auto exception = right_exceptions.find(key);
+      landmark.near = exception != right_exceptions.end() ? exception->second : MirroredPoint(landmark.near);
+    }
+    markers.push_back({text, std::move(landmark)});
+  }
+  return markers;
+}
+
+// The CMU suit's left-side landmarks. The right side mirrors them except
+// where a real suit is asymmetric (CmuRightExceptions).
+LandmarksByKey CmuLeftLandmarks() {
+  return {
+      {"FWT", {"Hips", {0.11, -0.10, 0.99}}},          // anterior superior iliac spine
+      {"BWT", {"Hips", {0.057, 0.10, 1.01}}},          // posterior superior iliac spine
+      {"THI", {"LeftUpLeg", {0.17, -0.05, 0.72}}},     // lateral thigh, low on the left
+      {"KNE", {"LeftUpLeg", {0.16, 0.0, 0.50}}},       // lateral femoral epicondyle
+      {"SHN", {"LeftLeg", {0.14, -0.04, 0.33}}},       // lateral shank, low on the left
+      {"ANK", {"LeftLeg", {0.135, 0.0, 0.075}}},       // lateral malleolus
+      {"HEE", {"LeftFoot", {0.09, 0.10, 0.03}}},       // calcaneus, back of the heel
+      {"MT5", {"LeftFoot", {0.14, -0.145, 0.02}}},     // fifth metatarsal head
+      {"TOE", {"LeftToeBase", {0.08, -0.165, 0.06}}},  // over the second metatarsal head
+      {"FHD", {"Head", {0.073, -0.08, 1.64}}},         // front of the head, temple
+      {"BHD", {"Head", {0.056, 0.075, 1.57}}},         // back of the head
+      {"SHO", {"LeftShoulder", {0.178, 0.0, 1.48}}},   // acromion
+      {"UPA", {"LeftArm", {0.345, 0.01, 1.48}}},       // lateral upper arm, near the elbow on the left
+      {"ELB", {"LeftArm", {0.46, 0.0, 1.47}}},         // lateral humeral epicondyle
+      {"FRM", {"LeftForeArm", {0.58, 0.02, 1.47}}},    // dorsal forearm, near the wrist on the left
+      {"WRA", {"LeftForeArm", {0.72, -0.10, 1.42}, kWristBarStandoffM}},  // wrist bar, thumb side
+      {"WRB", {"LeftForeArm", {0.72, 0.10, 1.42}, kWristBarStandoffM}},   // wrist bar, little-finger side
+      {"FIN", {"LeftHand", {0.80, -0.025, 1.45}}},     // second metacarpal head, dorsum
   };
-  const std::map<std::string, Eigen::Vector3d> right_near = {
+}
+
+// Where the CMU suit's right-side thigh, shank, upper-arm and forearm
+// markers sit (at other heights than the left ones).
+NearByKey CmuRightExceptions() {
+  return {
       {"THI", {-0.17, -0.05, 0.84}},
       {"SHN", {-0.14, -0.04, 0.40}},
       {"UPA", {-0.25, 0.01, 1.48}},
       {"FRM", {-0.54, 0.02, 1.47}},
   };
-  const auto side = [&](const std::string& key, bool right) {
-    MarkerTemplate marker = left.at(key);
-    if (!right) return marker;
-    marker.label = "R" + marker.label.substr(1);
-    marker.joint = Mirrored(marker.joint);
-    const auto special = right_near.find(key);
-    marker.near = special != right_near.end() ? special->second : MirroredPoint(marker.near);
-    return marker;
+}
+
+// The CMU suit's markers on the midline, and RBAC on the right scapula only.
+LandmarksByKey CmuCentreLandmarks() {
+  return {
+      {"CLAV", {"Spine1", {0.0, -0.08, 1.43}}},   // jugular notch
+      {"STRN", {"Spine", {0.0, -0.12, 1.265}}},   // xiphoid process
+      {"C7", {"Spine1", {0.0, 0.07, 1.46}}},      // 7th cervical spinous process
+      {"T10", {"Spine", {0.0, 0.12, 1.22}}},      // 10th thoracic spinous process
+      {"RBAC", {"Spine1", {-0.12, 0.10, 1.33}}},  // right scapula
   };
-  const std::map<std::string, MarkerTemplate> centre = {
-      {"CLAV", {"CLAV", "Spine1", {0.0, -0.08, 1.43}}},   // jugular notch
-      {"STRN", {"STRN", "Spine", {0.0, -0.12, 1.265}}},    // xiphoid process
-      {"C7", {"C7", "Spine1", {0.0, 0.07, 1.46}}},        // 7th cervical spinous process
-      {"T10", {"T10", "Spine", {0.0, 0.12, 1.22}}},       // 10th thoracic spinous process
-      {"RBAC", {"RBAC", "Spine1", {-0.12, 0.10, 1.33}}},  // right scapula
-  };
-  std::vector<MarkerTemplate> markers;
-  for (const std::string_view label : kCmu41MarkerLabels) {
-    const std::string text(label);
-    const auto in_centre = centre.find(text);
-    if (in_centre != centre.end()) {
-      markers.push_back(in_centre->second);
-    } else {
-      markers.push_back(side(text.substr(1), text[0] == 'R'));
-    }
-  }
-  return markers;
+}
+
+std::vector<MarkerTemplate> Cmu41MarkersTemplate() {
+  return MarkersInOrder(kCmu41MarkerLabels, CmuLeftLandmarks(), CmuCentreLandmarks(), CmuRightExceptions());
+}
+
+// A marker centre measured on a real suit (world, template height).
+Landmark Measured(const std::string& joint, const Eigen::Vector3d& centre) {
+  return {joint, centre, 0.0, /*on_capsule=*/false};
 }
 
 // The HDM05 suit: the CMU labels, placed as the HDM05 takes place them —
@@ -288,57 +320,75 @@ std::vector<MarkerTemplate> Cmu41MarkersTemplate() {
 // shoulder. The head markers are the CMU ones (the subject's head turns
 // too much between those frames to measure them).
 std::vector<MarkerTemplate> Hdm05MarkersTemplate() {
-  const std::vector<MarkerTemplate> cmu = Cmu41MarkersTemplate();
-  const auto cmu_marker = [&cmu](const std::string& label) {
-    return *std::find_if(cmu.begin(), cmu.end(), [&](const MarkerTemplate& m) { return m.label == label; });
+  const LandmarksByKey cmu_left = CmuLeftLandmarks();
+  const LandmarksByKey left = {
+      {"FWT", Measured("Hips", {0.112, -0.088, 0.970})},
+      {"BWT", Measured("Hips", {0.082, 0.088, 0.937})},
+      {"THI", Measured("LeftUpLeg", {0.166, -0.038, 0.766})},
+      {"KNE", Measured("LeftUpLeg", {0.142, 0.005, 0.468})},
+      {"SHN", Measured("LeftLeg", {0.150, 0.032, 0.308})},
+      {"ANK", Measured("LeftLeg", {0.116, 0.059, 0.101})},
+      {"HEE", Measured("LeftFoot", {0.056, 0.118, 0.065})},
+      {"MT5", Measured("LeftFoot", {0.186, -0.066, 0.028})},
+      {"TOE", Measured("LeftToeBase", {0.117, -0.133, 0.033})},
+      {"FHD", cmu_left.at("FHD")},
+      {"BHD", cmu_left.at("BHD")},
+      {"SHO", Measured("LeftShoulder", {0.136, 0.022, 1.450})},
+      {"UPA", Measured("LeftArm", {0.275, 0.041, 1.412})},
+      {"ELB", Measured("LeftArm", {0.409, 0.060, 1.405})},
+      {"FRM", Measured("LeftForeArm", {0.511, 0.056, 1.402})},
+      {"WRA", Measured("LeftForeArm", {0.625, -0.034, 1.422})},
+      {"WRB", Measured("LeftForeArm", {0.641, 0.078, 1.365})},
+      {"FIN", Measured("LeftHand", {0.757, 0.017, 1.424})},
   };
-  const auto measured = [](const std::string& label, const std::string& joint, const Eigen::Vector3d& centre) {
-    return MarkerTemplate{label, joint, centre, 0.0, /*on_capsule=*/false};
+  const LandmarksByKey centre = {
+      {"CLAV", Measured("Spine1", {0.0, -0.079, 1.368})},
+      {"STRN", Measured("Spine", {0.0, -0.110, 1.247})},
+      {"C7", Measured("Spine1", {0.0, 0.057, 1.444})},
+      {"T10", Measured("Spine", {0.0, 0.124, 1.297})},
+      {"RBAC", Measured("Spine1", {-0.091, 0.108, 1.375})},
   };
-  const std::map<std::string, MarkerTemplate> left = {
-      {"FWT", measured("LFWT", "Hips", {0.112, -0.088, 0.970})},
-      {"BWT", measured("LBWT", "Hips", {0.082, 0.088, 0.937})},
-      {"THI", measured("LTHI", "LeftUpLeg", {0.166, -0.038, 0.766})},
-      {"KNE", measured("LKNE", "LeftUpLeg", {0.142, 0.005, 0.468})},
-      {"SHN", measured("LSHN", "LeftLeg", {0.150, 0.032, 0.308})},
-      {"ANK", measured("LANK", "LeftLeg", {0.116, 0.059, 0.101})},
-      {"HEE", measured("LHEE", "LeftFoot", {0.056, 0.118, 0.065})},
-      {"MT5", measured("LMT5", "LeftFoot", {0.186, -0.066, 0.028})},
-      {"TOE", measured("LTOE", "LeftToeBase", {0.117, -0.133, 0.033})},
-      {"FHD", cmu_marker("LFHD")},
-      {"BHD", cmu_marker("LBHD")},
-      {"SHO", measured("LSHO", "LeftShoulder", {0.136, 0.022, 1.450})},
-      {"UPA", measured("LUPA", "LeftArm", {0.275, 0.041, 1.412})},
-      {"ELB", measured("LELB", "LeftArm", {0.409, 0.060, 1.405})},
-      {"FRM", measured("LFRM", "LeftForeArm", {0.511, 0.056, 1.402})},
-      {"WRA", measured("LWRA", "LeftForeArm", {0.625, -0.034, 1.422})},
-      {"WRB", measured("LWRB", "LeftForeArm", {0.641, 0.078, 1.365})},
-      {"FIN", measured("LFIN", "LeftHand", {0.757, 0.017, 1.424})},
+  return MarkersInOrder(kHdm05MarkerLabels, left, centre);
+}
+
+// Plug-in Gait's full-body set. Where its landmark is one of the CMU suit's
+// the marker takes the CMU landmark (under Plug-in Gait's key); the others
+// are placed as Plug-in Gait's guide has them.
+std::vector<MarkerTemplate> GenericMarkersTemplate() {
+  // Plug-in Gait's key → the CMU key of the same landmark.
+  const std::map<std::string, std::string> cmu_left_key = {
+      {"ASI", "FWT"}, {"PSI", "BWT"}, {"KNE", "KNE"}, {"ANK", "ANK"}, {"FHD", "FHD"},
+      {"SHO", "SHO"}, {"ELB", "ELB"}, {"WRA", "WRA"}, {"WRB", "WRB"}, {"FIN", "FIN"},
   };
-  const std::map<std::string, MarkerTemplate> centre = {
-      {"CLAV", measured("CLAV", "Spine1", {0.0, -0.079, 1.368})},
-      {"STRN", measured("STRN", "Spine", {0.0, -0.110, 1.247})},
-      {"C7", measured("C7", "Spine1", {0.0, 0.057, 1.444})},
-      {"T10", measured("T10", "Spine", {0.0, 0.124, 1.297})},
-      {"RBAC", measured("RBAC", "Spine1", {-0.091, 0.108, 1.375})},
+  const std::map<std::string, std::string> cmu_centre_label = {
+      {"C7", "C7"}, {"T10", "T10"}, {"CLAV", "CLAV"}, {"STRN", "STRN"}, {"RBAK", "RBAC"},
   };
-  std::vector<MarkerTemplate> markers;
-  for (const std::string_view label : kHdm05MarkerLabels) {
-    const std::string text(label);
-    const auto in_centre = centre.find(text);
-    if (in_centre != centre.end()) {
-      markers.push_back(in_centre->second);
-      continue;
-    }
-    MarkerTemplate marker = left.at(text.substr(1));
-    if (text[0] == 'R') {
-      marker.label = text;
-      marker.joint = Mirrored(marker.joint);
-      marker.near = MirroredPoint(marker.near);
-    }
-    markers.push_back(std::move(marker));
-  }
-  return markers;
+  LandmarksByKey left = {
+      {"THI", {"LeftUpLeg", {0.17, 0.0, 0.60}}},     // lateral thigh on the line hip–knee, lower third
+      {"TIB", {"LeftLeg", {0.14, 0.0, 0.20}}},       // lateral shank on the line knee–ankle, lower third
+      {"HEE", {"LeftFoot", {0.09, 0.10, 0.095}}},    // calcaneus, back of the heel, near TOE's height
+      {"TOE", {"LeftFoot", {0.075, -0.14, 0.07}}},   // second metatarsal head, behind the toe joint
+      {"BHD", {"Head", {0.056, 0.075, 1.64}}},       // back of the head, level with FHD
+      {"UPA", {"LeftArm", {0.25, 0.01, 1.48}}},      // lateral upper arm, upper third on the left
+      {"FRM", {"LeftForeArm", {0.66, 0.02, 1.47}}},  // dorsal forearm, lower third on the left
+  };
+  const LandmarksByKey cmu_left = CmuLeftLandmarks();
+  for (const auto& [key, cmu_key] : cmu_left_key) left.emplace(key, cmu_left.at(cmu_key));
+  const LandmarksByKey cmu_centre = CmuCentreLandmarks();
+  LandmarksByKey centre;
+  for (const auto& [label, cmu_label] : cmu_centre_label) centre.emplace(label, cmu_centre.at(cmu_label));
+  // Plug-in Gait sets the left and right thigh, shank, upper-arm and
+  // forearm markers apart so a labeller tells the sides apart: here the
+  // right thigh and shank markers sit higher than the left ones, the right
+  // upper-arm marker in the lower third (the left in the upper) and the
+  // right forearm marker in the upper third (the left in the lower).
+  const NearByKey right_exceptions = {
+      {"THI", {-0.17, 0.0, 0.72}},
+      {"TIB", {-0.14, 0.0, 0.30}},
+      {"UPA", {-0.38, 0.01, 1.48}},
+      {"FRM", {-0.53, 0.02, 1.47}},
+  };
+  return MarkersInOrder(kGenericMarkerLabels, left, centre, right_exceptions);
 }
 
 JointLimits LimitsOf(const JointTemplate& joint) {
@@ -418,17 +468,17 @@ BodyTemplate BuildTemplate(const std::string& name, const std::vector<MarkerTemp
   }
 
   body.marker_set.name = name;
-  for (const MarkerTemplate& spec : markers) {
-    const Eigen::Vector3d near_in_joint = scale * spec.near - joint_position(spec.joint);
+  for (const auto& [label, landmark] : markers) {
+    const Eigen::Vector3d near_in_joint = scale * landmark.near - joint_position(landmark.joint);
     MarkerAttachment marker;
-    marker.name = spec.label;
-    marker.joint = index.at(spec.joint);
+    marker.name = label;
+    marker.joint = index.at(landmark.joint);
     marker.offset_in_joint = near_in_joint;
-    if (spec.on_capsule) {
-      const BodyCapsule& capsule = body.capsules[capsule_of_joint.at(spec.joint)];
+    if (landmark.on_capsule) {
+      const BodyCapsule& capsule = body.capsules[capsule_of_joint.at(landmark.joint)];
       const Eigen::Vector3d on_axis = ClosestPointOnSegment(capsule.a_in_joint, capsule.b_in_joint, near_in_joint);
       const Eigen::Vector3d normal = (near_in_joint - on_axis).normalized();
-      marker.offset_in_joint = on_axis + (capsule.radius_m + options.marker_radius_m + spec.standoff_m) * normal;
+      marker.offset_in_joint = on_axis + (capsule.radius_m + options.marker_radius_m + landmark.standoff_m) * normal;
     }
     body.marker_set.markers.push_back(std::move(marker));
   }
@@ -444,6 +494,10 @@ BodyTemplate MakeCmu41Template(const BodyTemplateOptions& options) {
 
 BodyTemplate MakeHdm05Template(const BodyTemplateOptions& options) {
   return BuildTemplate("hdm05", Hdm05MarkersTemplate(), options);
+}
+
+BodyTemplate MakeGenericTemplate(const BodyTemplateOptions& options) {
+  return BuildTemplate("generic", GenericMarkersTemplate(), options);
 }
 
 }  // namespace opticap::core

@@ -381,7 +381,7 @@ TEST(LoadBodyTemplate, TakesABuiltInNameOrAFile) {
   } catch (const core::FileError& error) {
     FAIL() << "a file error for a name: " << error.what();
   } catch (const core::Error& error) {
-    EXPECT_EQ(std::string(error.what()), "'vicon' is neither a built-in body template (cmu41, hdm05) nor a file");
+    EXPECT_EQ(std::string(error.what()), "'vicon' is neither a built-in body template (cmu41, hdm05, generic) nor a file");
   }
   EXPECT_THROW(LoadBodyTemplate((folder / "missing.toml").string()), core::FileError);
 }

@@ -7,7 +7,7 @@
 #include "opticap/core/error.h"
 
 #include "polynomial_fit.h"
-#include "segment_placement.h"
+#include "opticap/triangulate/segment_placement.h"
 
 namespace opticap::triangulate {
 namespace {

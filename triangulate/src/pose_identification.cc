@@ -9,7 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "opticap/triangulate/min_cost_assignment.h"
-#include "segment_placement.h"
+#include "opticap/triangulate/segment_placement.h"
 
 namespace opticap::triangulate {
 namespace {

@@ -1,4 +1,4 @@
-#include "segment_placement.h"
+#include "opticap/triangulate/segment_placement.h"
 
 #include <algorithm>
 #include <cmath>

@@ -4,7 +4,7 @@
 // planar sets, mirrored sets that no proper rotation matches, and the sets
 // it must refuse.
 
-#include "segment_placement.h"
+#include "opticap/triangulate/segment_placement.h"
 
 #include <cmath>
 #include <random>

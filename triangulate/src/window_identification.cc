@@ -8,7 +8,7 @@
 #include <Eigen/Cholesky>
 
 #include "label_pair_model.h"
-#include "segment_placement.h"
+#include "opticap/triangulate/segment_placement.h"
 #include "track_distances.h"
 #include "track_reidentification.h"
 

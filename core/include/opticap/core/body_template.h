@@ -5,10 +5,10 @@
 // solver its skeleton and marker offsets, the synthetic renderer its
 // capsules (the body that hides markers from cameras).
 //
-// Templates ship built in (cmu41_template.h: "cmu41", "hdm05") and load
-// from files (io/body_template_file.h). Frames and units are those of the
-// skeleton (core/skeleton.h, docs/conventions.md): metres, offsets in the
-// parent's frame in the T-pose.
+// Templates ship built in (cmu41_template.h: "cmu41", "hdm05", "generic")
+// and load from files (io/body_template_file.h). Frames and units are those
+// of the skeleton (core/skeleton.h, docs/conventions.md): metres, offsets in
+// the parent's frame in the T-pose.
 
 #include <string>
 #include <string_view>
@@ -58,7 +58,8 @@ struct BodyTemplateOptions {
   void Check() const;  // throws Error
 };
 
-// The names BuiltInBodyTemplate knows, in a fixed order: "cmu41", "hdm05".
+// The names BuiltInBodyTemplate knows, in a fixed order: "cmu41", "hdm05",
+// "generic".
 const std::vector<std::string_view>& BuiltInBodyTemplateNames();
 
 // The built-in template of that name, for a subject of options' size.

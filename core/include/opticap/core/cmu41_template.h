@@ -1,9 +1,10 @@
 #pragma once
-// The built-in CMU templates: a CMU-like skeleton, the CMU 41-marker set on
-// it and a body of capsules ("cmu41"), and the same skeleton with the HDM05
-// suit — the CMU labels, placed as the HDM05 takes place them, in their
-// order ("hdm05"). The synthetic subject is this
-// template (synthetic/subject.h).
+// The built-in templates, all on one CMU-like skeleton and body of capsules:
+// the CMU 41-marker set ("cmu41"); the HDM05 suit — the CMU labels, placed as
+// the HDM05 takes place them, in their order ("hdm05"); and Vicon's Plug-in
+// Gait full-body set of 39 markers, labelled as Plug-in Gait labels them
+// ("generic"), for captures from other systems. The synthetic subject is the
+// cmu41 template (synthetic/subject.h).
 //
 // Frames. World Z up, metres. In the T-pose (the skeleton's reference pose,
 // every local rotation the identity) the subject stands on the floor at the
@@ -71,6 +72,14 @@ inline constexpr std::array<std::string_view, 41> kHdm05MarkerLabels = {
     "RFIN", "LFWT", "RFWT", "LBWT", "RBWT", "LTHI", "LKNE", "LSHN", "LANK", "LHEE", "LTOE",
     "LMT5", "RTHI", "RKNE", "RSHN", "RANK", "RHEE", "RTOE", "RMT5"};
 
+// The 39 labels of Vicon's Plug-in Gait full-body marker set, in the order
+// Plug-in Gait lists them: head, trunk (RBAK on the right scapula only),
+// left and right arm, pelvis, left and right leg.
+inline constexpr std::array<std::string_view, 39> kGenericMarkerLabels = {
+    "LFHD", "RFHD", "LBHD", "RBHD", "C7",   "T10",  "CLAV", "STRN", "RBAK", "LSHO", "LUPA", "LELB", "LFRM",
+    "LWRA", "LWRB", "LFIN", "RSHO", "RUPA", "RELB", "RFRM", "RWRA", "RWRB", "RFIN", "LASI", "RASI", "LPSI",
+    "RPSI", "LTHI", "LKNE", "LTIB", "LANK", "LHEE", "LTOE", "RTHI", "RKNE", "RTIB", "RANK", "RHEE", "RTOE"};
+
 // The CMU-like template with the 41-marker set ("cmu41"), markers in
 // kCmu41MarkerLabels order. Markers sit on the skin (on their capsule's
 // surface, their centre one marker radius out) at the landmarks their labels
@@ -88,5 +97,20 @@ BodyTemplate MakeCmu41Template(const BodyTemplateOptions& options = {});
 // lower, T10 higher, the elbow and wrist markers nearer the shoulder than
 // CMU's (docs/templates.md).
 BodyTemplate MakeHdm05Template(const BodyTemplateOptions& options = {});
+
+// "generic": the cmu41 skeleton and capsules with Plug-in Gait's full-body
+// set, markers in kGenericMarkerLabels order, on the skin at the landmarks
+// Plug-in Gait's guide names. Where that landmark is a CMU one the marker
+// sits where cmu41 has it: ASI and PSI are CMU's FWT and BWT (the iliac
+// spines), RBAK is RBAC, and KNE, ANK, FHD, SHO, ELB, WRA, WRB, FIN, C7,
+// T10, CLAV and STRN are the same. Elsewhere: THI and TIB on the lateral
+// line hip–knee and knee–ankle, in the lower third on the left and 12 and
+// 10 cm higher on the right; UPA in the upper third on the left and the
+// lower third on the right, FRM in the lower third on the left and the
+// upper third on the right (as Plug-in Gait has them, for the labeller's
+// sake); TOE over the second metatarsal head on the foot ("LeftFoot"),
+// just behind the toe joint; HEE on the back of the heel within 1 cm of
+// TOE's height; BHD level with FHD (docs/templates.md).
+BodyTemplate MakeGenericTemplate(const BodyTemplateOptions& options = {});
 
 }  // namespace opticap::core

@@ -1,0 +1,47 @@
+#pragma once
+// Options of the per-frame inverse kinematics (pose_solver.h, take_solver.h).
+// Weights are in marker-equivalent metres: a prior residual of 0.001 costs
+// what a marker 1 mm from where the model puts it costs.
+
+namespace opticap::solve {
+
+struct IkOptions {
+  // Robust loss on each marker's residual (Cauchy, of this scale): a marker
+  // further than a few scales from the model — swapped, a ghost, on a
+  // different subject — pulls ever less on the pose.
+  double loss_scale_m = 0.02;
+  // Cost of a joint's rotation changing from the previous frame, per radian,
+  // and of the root moving, per metre.
+  double smoothness_m_per_rad = 0.004;
+  double smoothness_m_per_m = 0.004;
+  // Faint pull toward the reference pose, per radian: settles what the
+  // markers leave free (skeleton_model.h, joint_priors.h).
+  double rest_m_per_rad = 0.0005;
+  // Cost of a joint angle beyond its limits, per radian.
+  double limit_m_per_rad = 0.2;
+  // Levenberg–Marquardt iterations from the previous frame's pose, and from
+  // a cold start (initial_pose.h).
+  int max_iterations = 30;
+  int max_cold_iterations = 200;
+  // Stop when an iteration lowers the cost by less than this fraction.
+  double function_tolerance = 1e-9;
+  // A frame is solved when at least this many of the model's markers are
+  // seen and at least this fraction of them; other frames are interpolated
+  // between their solved neighbours and flagged.
+  int min_markers = 6;
+  double min_marker_fraction = 0.3;
+  // Take solving: frames are solved in chunks of this many, in parallel on
+  // `threads` threads (0: one per core); each chunk starts from a cold
+  // start `warmup_frames` before its first frame, so that the result does
+  // not depend on the number of threads.
+  int chunk_frames = 240;
+  int warmup_frames = 10;
+  int threads = 1;
+  // A frame whose last solved neighbour lies more than this many frames back
+  // starts cold.
+  int max_warm_gap_frames = 10;
+
+  void Check() const;  // throws core::Error naming the option
+};
+
+}  // namespace opticap::solve

@@ -1,0 +1,69 @@
+#pragma once
+// Inverse kinematics of a whole take: a PoseSolver per thread (pose_solver.h)
+// over chunks of frames, each frame warm-started from the one before.
+//
+// Frames with too few seen markers (IkOptions::min_markers,
+// min_marker_fraction) are not solved: their poses are interpolated between
+// the nearest solved frames before and after (rotations by slerp, angles and
+// the root's position linearly; held at the ends), and the report flags
+// them. Chunks start cold `warmup_frames` before their first frame, so the
+// motion is the same for any number of threads.
+
+#include <string>
+#include <vector>
+
+#include "opticap/core/motion.h"
+#include "opticap/core/trajectories.h"
+#include "opticap/solve/ik_options.h"
+#include "opticap/solve/marker_binding.h"
+#include "opticap/solve/skeleton_model.h"
+
+namespace opticap::solve {
+
+enum class FrameOutcome {
+  kSolved,        // fitted to the frame's markers
+  kInterpolated,  // too few markers: between its solved neighbours
+};
+
+struct FrameSolveReport {
+  FrameOutcome outcome = FrameOutcome::kSolved;
+  int markers_seen = 0;
+  double rms_m = 0.0;  // solved frames: marker residual RMS and max
+  double max_m = 0.0;
+  int iterations = 0;
+  bool cold_start = false;
+  bool converged = false;
+};
+
+struct MarkerSolveReport {
+  std::string name;  // the model's
+  int samples = 0;   // seen in solved frames
+  double rms_m = 0.0;
+  double max_m = 0.0;
+};
+
+struct TakeSolveReport {
+  std::vector<FrameSolveReport> frames;    // per take frame
+  std::vector<MarkerSolveReport> markers;  // per model marker
+  std::vector<std::string> missing_markers;  // model markers the take lacks
+  int frames_solved = 0;
+  int frames_interpolated = 0;
+  int cold_starts = 0;
+  double rms_m = 0.0;  // over every seen sample of every solved frame
+  double max_m = 0.0;
+  double seconds = 0.0;  // wall time of the solve
+  int threads = 1;
+};
+
+struct TakeSolution {
+  std::vector<std::vector<double>> parameters;  // per frame (skeleton_model.h)
+  core::Motion motion;                          // the same poses, at the take's rate
+  TakeSolveReport report;
+};
+
+// Throws core::Error when options fail Check, no trajectory of the take
+// matches the model's markers (BindMarkers), a sample is not finite
+// (FrameMarkersOf), the take has no frame, or no frame has enough markers.
+TakeSolution SolveTake(const SkeletonModel& model, const core::MarkerTrajectories& take, const IkOptions& options);
+
+}  // namespace opticap::solve

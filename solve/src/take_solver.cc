@@ -1,0 +1,204 @@
+#include "opticap/solve/take_solver.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "opticap/core/error.h"
+#include "opticap/solve/pose_solver.h"
+
+namespace opticap::solve {
+namespace {
+
+bool EnoughMarkers(const FrameMarkers& markers, const IkOptions& options) {
+  const int seen = markers.SeenCount();
+  const int count = static_cast<int>(markers.seen.size());
+  return seen >= options.min_markers && seen >= options.min_marker_fraction * count;
+}
+
+// Per marker, the sum of squared errors, count and max over solved frames.
+struct MarkerTally {
+  double sum_squares = 0.0;
+  int samples = 0;
+  double max_m = 0.0;
+};
+
+// The frames [begin, end) of one chunk, solved from a cold start
+// `warmup_frames` earlier. Writes only its own frames.
+void SolveChunk(const SkeletonModel& model, const core::MarkerTrajectories& take, const MarkerBinding& binding,
+                const IkOptions& options, int begin, int end, PoseSolver& solver, TakeSolution& solution,
+                std::vector<std::vector<double>>& marker_errors) {
+  FrameMarkers markers(model.MarkerCount());
+  std::vector<double> parameters;
+  int last_solved = -1;
+  for (int frame = std::max(0, begin - options.warmup_frames); frame < end; ++frame) {
+    FrameMarkersOf(take, binding, frame, markers);
+    const bool own = frame >= begin;
+    if (!EnoughMarkers(markers, options)) {
+      if (own) {
+        solution.report.frames[frame].outcome = FrameOutcome::kInterpolated;
+        solution.report.frames[frame].markers_seen = markers.SeenCount();
+      }
+      continue;
+    }
+    const bool warm = last_solved >= 0 && frame - last_solved <= options.max_warm_gap_frames;
+    const PoseFit fit = solver.Solve(markers, warm, parameters);
+    last_solved = frame;
+    if (!own) continue;
+    FrameSolveReport& report = solution.report.frames[frame];
+    report.outcome = FrameOutcome::kSolved;
+    report.markers_seen = markers.SeenCount();
+    report.rms_m = fit.rms_m;
+    report.max_m = fit.max_m;
+    report.iterations = fit.iterations;
+    report.cold_start = fit.cold_start;
+    report.converged = fit.converged;
+    solution.parameters[frame] = parameters;
+    marker_errors[frame] = solver.MarkerErrors();
+  }
+}
+
+// Parameters a fraction t of the way from a to b, joint by joint.
+std::vector<double> Interpolated(const SkeletonModel& model, const std::vector<double>& a, const std::vector<double>& b,
+                                 double t) {
+  std::vector<double> out = a;
+  for (const ModelJoint& joint : model.joints()) {
+    const int first = joint.first_parameter;
+    int angles_begin = first, angles_end = first + joint.parameter_count;
+    if (joint.joint.type == core::JointType::kFreeRoot || joint.joint.type == core::JointType::kBall) {
+      const int q = joint.joint.type == core::JointType::kFreeRoot ? first + 3 : first;
+      const Eigen::Quaterniond qa(a[q], a[q + 1], a[q + 2], a[q + 3]);
+      const Eigen::Quaterniond qb(b[q], b[q + 1], b[q + 2], b[q + 3]);
+      const Eigen::Quaterniond between = qa.slerp(t, qb).normalized();
+      out[q] = between.w();
+      out[q + 1] = between.x();
+      out[q + 2] = between.y();
+      out[q + 3] = between.z();
+      angles_end = joint.joint.type == core::JointType::kFreeRoot ? first + 3 : first;
+    }
+    for (int i = angles_begin; i < angles_end; ++i) out[i] = a[i] + t * (b[i] - a[i]);
+  }
+  return out;
+}
+
+void InterpolateUnsolved(const SkeletonModel& model, TakeSolution& solution) {
+  const int frame_count = static_cast<int>(solution.parameters.size());
+  std::vector<int> solved;
+  for (int frame = 0; frame < frame_count; ++frame) {
+    if (solution.report.frames[frame].outcome == FrameOutcome::kSolved) solved.push_back(frame);
+  }
+  if (solved.empty()) throw core::Error("no frame of the take has enough markers to solve");
+  std::size_t next = 0;  // index in `solved` of the first solved frame after `frame`
+  for (int frame = 0; frame < frame_count; ++frame) {
+    while (next < solved.size() && solved[next] <= frame) ++next;
+    if (solution.report.frames[frame].outcome == FrameOutcome::kSolved) continue;
+    if (next == 0) {
+      solution.parameters[frame] = solution.parameters[solved.front()];
+    } else if (next == solved.size()) {
+      solution.parameters[frame] = solution.parameters[solved.back()];
+    } else {
+      const int before = solved[next - 1];
+      const int after = solved[next];
+      const double t = static_cast<double>(frame - before) / static_cast<double>(after - before);
+      solution.parameters[frame] = Interpolated(model, solution.parameters[before], solution.parameters[after], t);
+    }
+  }
+}
+
+void Summarise(const SkeletonModel& model, const std::vector<std::vector<double>>& marker_errors,
+               TakeSolveReport& report) {
+  std::vector<MarkerTally> tallies(model.MarkerCount());
+  double sum_squares = 0.0;
+  long long samples = 0;
+  for (std::size_t frame = 0; frame < report.frames.size(); ++frame) {
+    const FrameSolveReport& frame_report = report.frames[frame];
+    if (frame_report.outcome != FrameOutcome::kSolved) {
+      ++report.frames_interpolated;
+      continue;
+    }
+    ++report.frames_solved;
+    if (frame_report.cold_start) ++report.cold_starts;
+    for (int m = 0; m < model.MarkerCount(); ++m) {
+      const double error = marker_errors[frame][m];
+      if (std::isnan(error) || model.marker(m).weight <= 0.0) continue;
+      tallies[m].sum_squares += error * error;
+      ++tallies[m].samples;
+      tallies[m].max_m = std::max(tallies[m].max_m, error);
+      sum_squares += error * error;
+      ++samples;
+      report.max_m = std::max(report.max_m, error);
+    }
+  }
+  report.rms_m = samples > 0 ? std::sqrt(sum_squares / static_cast<double>(samples)) : 0.0;
+  for (int m = 0; m < model.MarkerCount(); ++m) {
+    MarkerSolveReport marker;
+    marker.name = model.marker(m).name;
+    marker.samples = tallies[m].samples;
+    marker.rms_m = marker.samples > 0 ? std::sqrt(tallies[m].sum_squares / marker.samples) : 0.0;
+    marker.max_m = tallies[m].max_m;
+    report.markers.push_back(std::move(marker));
+  }
+}
+
+}  // namespace
+
+TakeSolution SolveTake(const SkeletonModel& model, const core::MarkerTrajectories& take, const IkOptions& options) {
+  options.Check();
+  const auto start = std::chrono::steady_clock::now();
+  const MarkerBinding binding = BindMarkers(model, take);
+  const int frame_count = take.FrameCount();
+  if (frame_count == 0) throw core::Error("the take has no frame to solve");
+
+  TakeSolution solution;
+  solution.parameters.resize(frame_count);
+  solution.report.frames.resize(frame_count);
+  solution.report.missing_markers = binding.missing_markers;
+  std::vector<std::vector<double>> marker_errors(frame_count);
+
+  const int chunk_count = (frame_count + options.chunk_frames - 1) / options.chunk_frames;
+  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::clamp(threads, 1, chunk_count);
+  solution.report.threads = threads;
+
+  std::atomic<int> next_chunk{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  const auto work = [&] {
+    try {
+      PoseSolver solver(model, options);
+      for (int chunk = next_chunk++; chunk < chunk_count; chunk = next_chunk++) {
+        const int begin = chunk * options.chunk_frames;
+        const int end = std::min(frame_count, begin + options.chunk_frames);
+        SolveChunk(model, take, binding, options, begin, end, solver, solution, marker_errors);
+      }
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      next_chunk = chunk_count;
+    }
+  };
+  if (threads == 1) {
+    work();
+  } else {
+    std::vector<std::thread> pool;
+    for (int i = 0; i < threads; ++i) pool.emplace_back(work);
+    for (std::thread& thread : pool) thread.join();
+  }
+  if (failure) std::rethrow_exception(failure);
+
+  InterpolateUnsolved(model, solution);
+  Summarise(model, marker_errors, solution.report);
+  solution.motion.rate_hz = take.RateHz();
+  solution.motion.frames.reserve(frame_count);
+  for (const std::vector<double>& parameters : solution.parameters) {
+    solution.motion.frames.push_back(model.PoseFromParameters(parameters));
+  }
+  solution.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return solution;
+}
+
+}  // namespace opticap::solve
