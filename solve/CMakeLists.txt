@@ -14,6 +14,9 @@ opticap_add_library(solve
     src/pose_solver.cc
     # a whole take
     src/take_solver.cc
+    # the subject
+    src/subject_scale.cc
+    src/subject_calibration.cc
   PUBLIC_DEPS opticap::core
   PRIVATE_DEPS opticap::triangulate Ceres::ceres
 )
@@ -27,3 +30,5 @@ opticap_add_test(solve cost_gradient_test SOURCES src/cost_gradient_test.cc
                  DEPS opticap::solve opticap_solve_test_support Ceres::ceres)
 opticap_add_test(solve pose_solver_test SOURCES src/pose_solver_test.cc
                  DEPS opticap::solve opticap_solve_test_support)
+opticap_add_test(solve subject_calibration_test SOURCES src/subject_calibration_test.cc
+                 DEPS opticap::solve opticap::synthetic)

@@ -103,6 +103,21 @@ TEST_F(CostGradientTest, MarkerCostJacobiansMatchNumericOnes) {
   }
 }
 
+TEST_F(CostGradientTest, MarkerCostWithFreeGeometryMatchesNumericJacobians) {
+  SubjectGeometry geometry;
+  for (const core::Joint& joint : body_.skeleton.joints()) geometry.joint_offsets.push_back(joint.offset_in_parent);
+  for (const core::MarkerAttachment& marker : body_.marker_set.markers) {
+    geometry.marker_offsets.push_back(marker.offset_in_joint);
+  }
+  for (int trial = 0; trial < 3; ++trial) {
+    std::vector<double> parameters = RandomParameters();
+    for (int m = 0; m < model_.MarkerCount(); ++m) {
+      const MarkerCost cost(model_, m, input_, MarkerGeometry::kFree);
+      ExpectGradientsMatch(cost, cost.ParameterBlocks(parameters.data(), &geometry), model_.marker(m).name.c_str());
+    }
+  }
+}
+
 TEST_F(CostGradientTest, PriorAndLimitJacobiansMatchNumericOnes) {
   const PriorWeights weights{0.01, 0.02, 0.003, 0.5};
   for (int trial = 0; trial < 5; ++trial) {

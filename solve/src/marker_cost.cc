@@ -20,8 +20,9 @@ using RowMajor3x3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
 }  // namespace
 
-MarkerCost::MarkerCost(const SkeletonModel& model, int marker, const PoseSolverInput& input)
-    : model_(model), marker_(marker), input_(input) {
+MarkerCost::MarkerCost(const SkeletonModel& model, int marker, const PoseSolverInput& input,
+                       MarkerGeometry geometry)
+    : model_(model), marker_(marker), input_(input), geometry_(geometry) {
   for (int joint = model.marker(marker).joint; joint >= 0; joint = model.joint(joint).joint.parent) path_.push_back(joint);
   std::reverse(path_.begin(), path_.end());
   set_num_residuals(3);
@@ -39,9 +40,14 @@ MarkerCost::MarkerCost(const SkeletonModel& model, int marker, const PoseSolverI
       block_of_joint_.push_back(-1);
     }
   }
+  pose_block_count_ = static_cast<int>(sizes.size());
+  if (geometry_ == MarkerGeometry::kFree) {
+    for (std::size_t k = 1; k < path_.size(); ++k) sizes.push_back(3);
+    sizes.push_back(3);
+  }
 }
 
-std::vector<double*> MarkerCost::ParameterBlocks(double* parameters) const {
+std::vector<double*> MarkerCost::ParameterBlocks(double* parameters, SubjectGeometry* geometry) const {
   std::vector<double*> blocks;
   for (int joint : path_) {
     const ModelJoint& model_joint = model_.joint(joint);
@@ -52,6 +58,10 @@ std::vector<double*> MarkerCost::ParameterBlocks(double* parameters) const {
     } else if (model_joint.parameter_count > 0) {
       blocks.push_back(block);
     }
+  }
+  if (geometry_ == MarkerGeometry::kFree) {
+    for (std::size_t k = 1; k < path_.size(); ++k) blocks.push_back(geometry->joint_offsets[path_[k]].data());
+    blocks.push_back(geometry->marker_offsets[marker_].data());
   }
   return blocks;
 }
@@ -65,6 +75,10 @@ bool MarkerCost::Evaluate(double const* const* parameters, double* residuals, do
   Eigen::Quaterniond world_from_joint[kMaxDepth];
   Eigen::Quaterniond world_from_parent[kMaxDepth];
   Eigen::Vector3d joint_in_world[kMaxDepth];
+  const bool free_geometry = geometry_ == MarkerGeometry::kFree;
+  // Block index of the offset of path joint k (k >= 1), and of the marker's.
+  const auto offset_block = [this](int k) { return pose_block_count_ + k - 1; };
+  const int marker_block = pose_block_count_ + depth - 1;
   for (int k = 0; k < depth; ++k) {
     const core::Joint& joint = model_.joint(path_[k]).joint;
     if (k == 0) {
@@ -73,14 +87,18 @@ bool MarkerCost::Evaluate(double const* const* parameters, double* residuals, do
       world_from_joint[k] = QuaternionFromWxyz(parameters[1]);
     } else {
       world_from_parent[k] = world_from_joint[k - 1];
-      joint_in_world[k] = joint_in_world[k - 1] + world_from_parent[k] * joint.offset_in_parent;
+      const Eigen::Vector3d offset = free_geometry ? Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(parameters[offset_block(k)]))
+                                                   : joint.offset_in_parent;
+      joint_in_world[k] = joint_in_world[k - 1] + world_from_parent[k] * offset;
       const int block = block_of_joint_[k];
       world_from_joint[k] =
           block < 0 ? world_from_parent[k] : world_from_parent[k] * JointRotation(joint, parameters[block]);
     }
   }
-  const core::MarkerAttachment& marker = model_.marker(marker_);
-  const Eigen::Vector3d p_in_world = joint_in_world[depth - 1] + world_from_joint[depth - 1] * marker.offset_in_joint;
+  const Eigen::Vector3d marker_offset = free_geometry
+                                            ? Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(parameters[marker_block]))
+                                            : model_.marker(marker_).offset_in_joint;
+  const Eigen::Vector3d p_in_world = joint_in_world[depth - 1] + world_from_joint[depth - 1] * marker_offset;
   const double weight = input_.marker_weight[marker_];
   Eigen::Map<Eigen::Vector3d>{residuals} = weight * (p_in_world - input_.marker_in_world[marker_]);
   if (jacobians == nullptr) return true;
@@ -111,6 +129,15 @@ bool MarkerCost::Evaluate(double const* const* parameters, double* residuals, do
       case core::JointType::kFixed:
         break;
     }
+  }
+  if (!free_geometry) return true;
+  for (int k = 1; k < depth; ++k) {
+    if (jacobians[offset_block(k)] != nullptr) {
+      Eigen::Map<RowMajor3x3>{jacobians[offset_block(k)]} = weight * world_from_parent[k].toRotationMatrix();
+    }
+  }
+  if (jacobians[marker_block] != nullptr) {
+    Eigen::Map<RowMajor3x3>{jacobians[marker_block]} = weight * world_from_joint[depth - 1].toRotationMatrix();
   }
   return true;
 }

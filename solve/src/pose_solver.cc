@@ -99,7 +99,7 @@ PoseSolver::Problem::Problem(const SkeletonModel& model_in, const IkOptions& opt
     problem.AddResidualBlock(cost, &marker_loss, cost->ParameterBlocks(parameters.data()));
   }
 
-  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   solver_options.minimizer_type = ceres::TRUST_REGION;
   solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   solver_options.function_tolerance = options.function_tolerance;

@@ -14,12 +14,6 @@
 namespace opticap::solve {
 namespace {
 
-bool EnoughMarkers(const FrameMarkers& markers, const IkOptions& options) {
-  const int seen = markers.SeenCount();
-  const int count = static_cast<int>(markers.seen.size());
-  return seen >= options.min_markers && seen >= options.min_marker_fraction * count;
-}
-
 // Per marker, the sum of squared errors, count and max over solved frames.
 struct MarkerTally {
   double sum_squares = 0.0;
@@ -38,7 +32,7 @@ void SolveChunk(const SkeletonModel& model, const core::MarkerTrajectories& take
   for (int frame = std::max(0, begin - options.warmup_frames); frame < end; ++frame) {
     FrameMarkersOf(take, binding, frame, markers);
     const bool own = frame >= begin;
-    if (!EnoughMarkers(markers, options)) {
+    if (!options.EnoughMarkers(markers.SeenCount(), model.MarkerCount())) {
       if (own) {
         solution.report.frames[frame].outcome = FrameOutcome::kInterpolated;
         solution.report.frames[frame].markers_seen = markers.SeenCount();

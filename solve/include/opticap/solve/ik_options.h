@@ -42,6 +42,12 @@ struct IkOptions {
   int max_warm_gap_frames = 10;
 
   void Check() const;  // throws core::Error naming the option
+
+  // Whether a frame with `seen` of a model's `marker_count` markers seen is
+  // solved (min_markers, min_marker_fraction).
+  bool EnoughMarkers(int seen, int marker_count) const {
+    return seen >= min_markers && seen >= min_marker_fraction * marker_count;
+  }
 };
 
 }  // namespace opticap::solve

@@ -1,0 +1,81 @@
+#pragma once
+// Subject calibration: a body template fitted to one performer, from a range
+// of a take in which they stand still and/or move each joint through its
+// range, so that one calibration serves every take of that subject.
+//
+// 1. The template is scaled to the subject (EstimateSubjectScale).
+// 2. Up to max_frames frames of the range, evenly spread among those with
+//    enough markers, get a pose each by inverse kinematics (PoseSolver).
+// 3. One least-squares problem (Ceres) over those poses together with every
+//    joint's offset in its parent and every marker's offset in its joint:
+//    the markers' residuals under the IK's robust loss, and priors, each in
+//    marker-equivalent metres (a prior with sigma s weighs a deviation d as
+//    a marker residual of d · noise_m / s):
+//      - marker offsets near the scaled template's (marker_offset_sigma_m),
+//      - joint offsets near the scaled template's (joint_offset_sigma_m), so
+//        that segment lengths stay within a plausible range of the
+//        subject's size,
+//      - left/right symmetry: a Left… joint's offset mirrors (x → −x) its
+//        Right… twin's (symmetry_sigma_m),
+//    and the IK's joint limits and rest pull on every pose.
+// End Sites (no marker below them) keep the scaled template's offsets.
+// What the markers cannot tell apart (where along a hinge's axis its joint
+// lies, where in the pelvis the root's origin lies) the priors settle.
+
+#include <string>
+#include <vector>
+
+#include "opticap/core/body_template.h"
+#include "opticap/core/trajectories.h"
+#include "opticap/solve/ik_options.h"
+
+namespace opticap::solve {
+
+struct SubjectCalibrationOptions {
+  int max_frames = 60;
+  double noise_m = 0.003;  // a marker's expected misfit (soft tissue, reconstruction)
+  double marker_offset_sigma_m = 0.02;
+  double joint_offset_sigma_m = 0.05;
+  double symmetry_sigma_m = 0.002;
+  int max_iterations = 300;
+  IkOptions ik;  // loss, limits, rest pull; its thread count is used
+
+  void Check() const;  // throws core::Error naming the option
+};
+
+struct BoneLengthChange {
+  std::string joint;   // the bone from its parent to this joint
+  double template_m = 0.0;  // the scaled template's |offset|
+  double subject_m = 0.0;   // the calibrated one
+};
+
+struct MarkerOffsetChange {
+  std::string marker;
+  double moved_m = 0.0;  // from the scaled template's offset
+};
+
+struct SubjectCalibrationReport {
+  int frames_used = 0;
+  double scale = 1.0;
+  double rms_before_m = 0.0;  // marker residual RMS with the scaled template
+  double rms_after_m = 0.0;   // and with the calibrated subject
+  double max_after_m = 0.0;
+  int iterations = 0;
+  double seconds = 0.0;
+  std::vector<BoneLengthChange> bones;
+  std::vector<MarkerOffsetChange> markers;
+};
+
+struct SubjectCalibration {
+  core::BodyTemplate subject;  // the template with the subject's offsets, named as the template
+  SubjectCalibrationReport report;
+};
+
+// Frames first_frame to last_frame (indices into the take, inclusive).
+// Throws core::Error when the options fail Check, the range is empty or
+// outside the take, the take's labels match none of the template's markers,
+// or fewer than 1 frame of the range has enough markers.
+SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::MarkerTrajectories& take,
+                                    int first_frame, int last_frame, const SubjectCalibrationOptions& options);
+
+}  // namespace opticap::solve
