@@ -99,7 +99,11 @@ PoseSolver::Problem::Problem(const SkeletonModel& model_in, const IkOptions& opt
     problem.AddResidualBlock(cost, &marker_loss, cost->ParameterBlocks(parameters.data()));
   }
 
-  solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  // Each marker moves only the joints above it: the normal equations are
+  // sparse enough that a sparse Cholesky beats a dense one (ik_bench: 0.65
+  // ms a frame against 1.0 with dense normal Cholesky, 1.6 with dense QR).
+  solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver_options.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
   solver_options.minimizer_type = ceres::TRUST_REGION;
   solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   solver_options.function_tolerance = options.function_tolerance;

@@ -206,4 +206,26 @@ void SetJointRotation(const core::Joint& joint, const Eigen::Quaterniond& local_
   }
 }
 
+std::vector<double> InterpolatedParameters(const SkeletonModel& model, const std::vector<double>& a,
+                                           const std::vector<double>& b, double t) {
+  std::vector<double> out = a;
+  for (const ModelJoint& joint : model.joints()) {
+    const int first = joint.first_parameter;
+    int angles_begin = first, angles_end = first + joint.parameter_count;
+    if (joint.joint.type == core::JointType::kFreeRoot || joint.joint.type == core::JointType::kBall) {
+      const int q = joint.joint.type == core::JointType::kFreeRoot ? first + 3 : first;
+      const Eigen::Quaterniond qa(a[q], a[q + 1], a[q + 2], a[q + 3]);
+      const Eigen::Quaterniond qb(b[q], b[q + 1], b[q + 2], b[q + 3]);
+      const Eigen::Quaterniond between = qa.slerp(t, qb).normalized();
+      out[q] = between.w();
+      out[q + 1] = between.x();
+      out[q + 2] = between.y();
+      out[q + 3] = between.z();
+      angles_end = joint.joint.type == core::JointType::kFreeRoot ? first + 3 : first;
+    }
+    for (int i = angles_begin; i < angles_end; ++i) out[i] = a[i] + t * (b[i] - a[i]);
+  }
+  return out;
+}
+
 }  // namespace opticap::solve

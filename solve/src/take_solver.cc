@@ -40,6 +40,8 @@ void SolveChunk(const SkeletonModel& model, const core::MarkerTrajectories& take
       continue;
     }
     const bool warm = last_solved >= 0 && frame - last_solved <= options.max_warm_gap_frames;
+    // From the previous frame's pose: a constant-velocity prediction would
+    // double the previous frames' noise in what the smoothness pulls toward.
     const PoseFit fit = solver.Solve(markers, warm, parameters);
     last_solved = frame;
     if (!own) continue;
@@ -54,29 +56,6 @@ void SolveChunk(const SkeletonModel& model, const core::MarkerTrajectories& take
     solution.parameters[frame] = parameters;
     marker_errors[frame] = solver.MarkerErrors();
   }
-}
-
-// Parameters a fraction t of the way from a to b, joint by joint.
-std::vector<double> Interpolated(const SkeletonModel& model, const std::vector<double>& a, const std::vector<double>& b,
-                                 double t) {
-  std::vector<double> out = a;
-  for (const ModelJoint& joint : model.joints()) {
-    const int first = joint.first_parameter;
-    int angles_begin = first, angles_end = first + joint.parameter_count;
-    if (joint.joint.type == core::JointType::kFreeRoot || joint.joint.type == core::JointType::kBall) {
-      const int q = joint.joint.type == core::JointType::kFreeRoot ? first + 3 : first;
-      const Eigen::Quaterniond qa(a[q], a[q + 1], a[q + 2], a[q + 3]);
-      const Eigen::Quaterniond qb(b[q], b[q + 1], b[q + 2], b[q + 3]);
-      const Eigen::Quaterniond between = qa.slerp(t, qb).normalized();
-      out[q] = between.w();
-      out[q + 1] = between.x();
-      out[q + 2] = between.y();
-      out[q + 3] = between.z();
-      angles_end = joint.joint.type == core::JointType::kFreeRoot ? first + 3 : first;
-    }
-    for (int i = angles_begin; i < angles_end; ++i) out[i] = a[i] + t * (b[i] - a[i]);
-  }
-  return out;
 }
 
 void InterpolateUnsolved(const SkeletonModel& model, TakeSolution& solution) {
@@ -98,7 +77,7 @@ void InterpolateUnsolved(const SkeletonModel& model, TakeSolution& solution) {
       const int before = solved[next - 1];
       const int after = solved[next];
       const double t = static_cast<double>(frame - before) / static_cast<double>(after - before);
-      solution.parameters[frame] = Interpolated(model, solution.parameters[before], solution.parameters[after], t);
+      solution.parameters[frame] = InterpolatedParameters(model, solution.parameters[before], solution.parameters[after], t);
     }
   }
 }

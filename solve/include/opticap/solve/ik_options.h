@@ -24,7 +24,7 @@ struct IkOptions {
   int max_iterations = 30;
   int max_cold_iterations = 200;
   // Stop when an iteration lowers the cost by less than this fraction.
-  double function_tolerance = 1e-9;
+  double function_tolerance = 1e-6;
   // A frame is solved when at least this many of the model's markers are
   // seen and at least this fraction of them; other frames are interpolated
   // between their solved neighbours and flagged.

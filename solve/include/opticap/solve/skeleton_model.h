@@ -99,4 +99,10 @@ Eigen::Quaterniond JointRotation(const core::Joint& joint, const double* paramet
 // axis_b where R does and then best match R for a universal joint.
 void SetJointRotation(const core::Joint& joint, const Eigen::Quaterniond& local_rotation, double* parameters);
 
+// The pose a fraction t of the way from parameters a to b, joint by joint:
+// rotations by slerp, angles and the root's position linearly. t = 2
+// extrapolates a frame beyond b at constant velocity.
+std::vector<double> InterpolatedParameters(const SkeletonModel& model, const std::vector<double>& a,
+                                           const std::vector<double>& b, double t);
+
 }  // namespace opticap::solve
