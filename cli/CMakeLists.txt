@@ -16,8 +16,9 @@ add_executable(opticap
   detect_command.cc
   observation_recording_info.cc
   reconstruct_command.cc
+  solve_command.cc
 )
-target_link_libraries(opticap PRIVATE opticap::io opticap::synthetic opticap::detect opticap::triangulate nlohmann_json::nlohmann_json
+target_link_libraries(opticap PRIVATE opticap::io opticap::synthetic opticap::detect opticap::triangulate opticap::solve nlohmann_json::nlohmann_json
   tomlplusplus::tomlplusplus)
 
 # A small take written by opticap's own C3D writer, for the README's main job.

@@ -14,5 +14,6 @@ int RunConvert(const std::vector<std::string>& args);
 int RunSynth(const std::vector<std::string>& args);
 int RunDetect(const std::vector<std::string>& args);
 int RunReconstruct(const std::vector<std::string>& args);
+int RunSolve(const std::vector<std::string>& args);
 
 }  // namespace opticap::cli

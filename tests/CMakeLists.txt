@@ -20,6 +20,7 @@ opticap_add_cli_test(cli_toml_info_test opticap::io)
 opticap_add_cli_test(cli_synth_test opticap::io)
 opticap_add_cli_test(cli_detect_test opticap::io)
 opticap_add_cli_test(cli_reconstruct_test opticap::synthetic opticap::io)
+opticap_add_cli_test(cli_solve_test opticap::synthetic opticap::io)
 
 # core::Camera's projection against cv::projectPoints.
 opticap_add_test(tests projection_opencv_test SOURCES projection_opencv_test.cc
@@ -31,3 +32,7 @@ opticap_add_test(tests projection_opencv_test SOURCES projection_opencv_test.cc
 opticap_add_test(accuracy reconstruct_accuracy_test SOURCES reconstruct_accuracy_test.cc
   DEPS opticap_test_support opticap::io nlohmann_json::nlohmann_json Eigen3::Eigen)
 add_dependencies(accuracy_reconstruct_accuracy_test opticap)
+
+# The skeleton solver on real takes: calibration and IK residuals against the goal.
+opticap_add_test(accuracy solve_real_data_test SOURCES solve_real_data_test.cc
+  DEPS opticap_test_support opticap::solve opticap::io LABELS real_data)

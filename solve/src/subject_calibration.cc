@@ -27,6 +27,8 @@
 namespace opticap::solve {
 namespace {
 
+constexpr int kMaxRangeFrames = 1500;
+
 // weight · P · (x − x0): an offset kept near the template's, P = I, or
 // P = a·aᵀ to hold only its component along a.
 struct NearPrior {
@@ -278,9 +280,12 @@ SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::
   const SkeletonModel model(scaled);
 
   // The frames, and a pose for each from inverse kinematics.
+  // At most kMaxRangeFrames of the range are solved, evenly strided (a
+  // long take's extremes are found as well at a few frames' spacing).
   std::vector<int> candidates;
   FrameMarkers markers(model.MarkerCount());
-  for (int frame = first_frame; frame <= last_frame; ++frame) {
+  const int stride = std::max(1, (last_frame - first_frame + kMaxRangeFrames) / kMaxRangeFrames);
+  for (int frame = first_frame; frame <= last_frame; frame += stride) {
     FrameMarkersOf(take, binding, frame, markers);
     if (options.ik.EnoughMarkers(markers.SeenCount(), model.MarkerCount())) candidates.push_back(frame);
   }

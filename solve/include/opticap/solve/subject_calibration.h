@@ -4,8 +4,10 @@
 // range, so that one calibration serves every take of that subject.
 //
 // 1. The template is scaled to the subject (EstimateSubjectScale).
-// 2. Up to max_frames frames of the range, evenly spread among those with
-//    enough markers, get a pose each by inverse kinematics (PoseSolver).
+// 2. The range (at most 1500 of its frames, evenly strided) is solved frame
+//    to frame by inverse kinematics (PoseSolver); the calibration frames
+//    are, for every degree of freedom of every joint, the frames where it is
+//    least and greatest, filled up with evenly spread ones to max_frames.
 // 3. One least-squares problem (Ceres) over those poses together with every
 //    joint's offset in its parent and every marker's offset in its joint:
 //    the markers' residuals under the IK's robust loss, and priors, each in

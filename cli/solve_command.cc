@@ -1,0 +1,467 @@
+// `opticap solve TAKE.c3d --skeleton NAME|FILE [--subject SUBJECT.toml |
+// --calibrate-frames A:B [--save-subject SUBJECT.toml]] --out TAKE.bvh
+// [--report FILE.json] [--height M] [--threads N] [--euler ORDER]
+// [--units m|cm|mm|in|NUMBER] [--up y|z]`: labelled marker trajectories to
+// joint rotations (solve/take_solver.h), with the subject calibrated
+// (solve/subject_calibration.h) or read from a subject file, written as BVH.
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "command_line.h"
+#include "commands.h"
+#include "opticap/core/body_template.h"
+#include "opticap/core/error.h"
+#include "opticap/core/euler.h"
+#include "opticap/io/atomic_file.h"
+#include "opticap/io/body_template_file.h"
+#include "opticap/io/bvh_units.h"
+#include "opticap/io/bvh_up_axis.h"
+#include "opticap/io/bvh_writer.h"
+#include "opticap/io/c3d_reader.h"
+#include "opticap/io/c3d_trajectories.h"
+#include "opticap/solve/ik_options.h"
+#include "opticap/solve/marker_binding.h"
+#include "opticap/solve/skeleton_model.h"
+#include "opticap/solve/subject_calibration.h"
+#include "opticap/solve/take_solver.h"
+#include "warnings.h"
+
+namespace opticap::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Added to the error of a take whose labels the template does not know.
+constexpr const char* kLabelHint = "label it first: opticap reconstruct ... --markerset ";
+constexpr long long kMaxThreads = 1024;
+constexpr std::size_t kWorstMarkersShown = 3;
+
+constexpr const char* kHelp =
+    "usage: opticap solve TAKE.c3d --skeleton NAME|FILE --out TAKE.bvh [--report FILE.json]\n"
+    "                     [--subject SUBJECT.toml | --calibrate-frames A:B [--save-subject SUBJECT.toml]]\n"
+    "                     [--height M] [--threads N] [--euler ORDER] [--units m|cm|mm|in|NUMBER]\n"
+    "                     [--up y|z]\n"
+    "\n"
+    "Solves a labelled take (`opticap reconstruct ... --markerset NAME`) into the\n"
+    "joint rotations of a skeleton: per-frame inverse kinematics of the template's\n"
+    "markers, warm-started frame to frame (docs/solve.md). Frames with too few\n"
+    "markers are interpolated between their solved neighbours, counted below and\n"
+    "flagged in the report. Writes the motion as BVH at the take's rate.\n"
+    "\n"
+    "  TAKE.c3d                the labelled take\n"
+    "  --skeleton NAME|FILE    the body template: a built-in (cmu41, hdm05, generic)\n"
+    "                          or a template file (docs/formats.md)\n"
+    "  --out TAKE.bvh          the motion to write\n"
+    "  --report FILE.json      the summary, every marker and every frame as JSON\n"
+    "  --calibrate-frames A:B  calibrate the subject (bone lengths, marker offsets)\n"
+    "                          on frames A to B of the take (C3D numbering; 'all'\n"
+    "                          for every frame): a range of motion and/or standing\n"
+    "  --save-subject FILE     write that calibration as a subject file\n"
+    "  --subject FILE          solve with a subject file saved before (a body\n"
+    "                          template calibrated from --skeleton)\n"
+    "  --height M              a built-in skeleton's standing height in metres\n"
+    "                          (default 1.75; 1.0 to 2.3)\n"
+    "  --threads N             solver threads (default 0: one per core)\n"
+    "  --euler ORDER           BVH rotation order: XYZ XZY YXZ YZX ZXY ZYX (default ZXY)\n"
+    "  --units U               BVH length unit: m, cm, mm, in, or file units per metre\n"
+    "                          (default cm)\n"
+    "  --up y|z                BVH up axis (default y)\n";
+
+// What the command line asks for, parsed and checked.
+struct SolveCommandOptions {
+  fs::path take_path;
+  std::string skeleton;  // a built-in name or a template file
+  fs::path out_path;
+  std::optional<fs::path> report_path;
+  std::optional<double> height_m;  // built-in skeletons only
+  std::optional<fs::path> subject_path;
+  // --calibrate-frames: C3D frame numbers, inclusive; both unset for "all".
+  bool calibrate = false;
+  std::optional<int> calibrate_first, calibrate_last;
+  std::optional<fs::path> save_subject_path;
+  solve::IkOptions ik;
+  io::BvhWriteOptions bvh;
+
+  static SolveCommandOptions Parse(const CommandLine& command_line) {
+    command_line.ExpectPositional(1, "one take TAKE.c3d");
+    SolveCommandOptions options;
+    options.take_path = command_line.Positional()[0];
+    const auto skeleton = command_line.Value("--skeleton");
+    const auto out = command_line.Value("--out");
+    if (!skeleton || !out) throw UsageError("solve: --skeleton NAME|FILE and --out TAKE.bvh are required");
+    options.skeleton = *skeleton;
+    options.out_path = *out;
+    if (const auto report = command_line.Value("--report")) options.report_path = *report;
+    if (const auto subject = command_line.Value("--subject")) options.subject_path = *subject;
+    if (const auto frames = command_line.Value("--calibrate-frames")) {
+      options.calibrate = true;
+      if (*frames != "all") ParseFrameRange(*frames, options);
+    }
+    if (const auto save = command_line.Value("--save-subject")) {
+      if (!options.calibrate) throw UsageError("solve: --save-subject needs --calibrate-frames");
+      options.save_subject_path = *save;
+    }
+    if (options.subject_path && options.calibrate) {
+      throw UsageError("solve: --subject and --calibrate-frames exclude each other");
+    }
+    if (const auto height = command_line.Number("--height")) {
+      if (!IsBuiltIn(options.skeleton)) throw UsageError("solve: --height applies to built-in skeletons only");
+      core::BodyTemplateOptions size;
+      size.height_m = *height;
+      try {
+        size.Check();
+      } catch (const core::Error& error) {
+        throw UsageError(std::string("solve: --height: ") + error.what());
+      }
+      options.height_m = *height;
+    }
+    if (const auto threads = command_line.Integer("--threads")) {
+      if (*threads < 0 || *threads > kMaxThreads) {
+        throw UsageError("solve: --threads must be in 0.." + std::to_string(kMaxThreads) + " (0: one per core)");
+      }
+      options.ik.threads = static_cast<int>(*threads);
+    } else {
+      options.ik.threads = 0;
+    }
+    if (const auto text = command_line.Value("--euler")) {
+      const auto order = core::ParseEulerOrder(*text);
+      if (!order) throw UsageError("solve: --euler must be one of XYZ XZY YXZ YZX ZXY ZYX, got '" + *text + "'");
+      options.bvh.rotation_order = *order;
+    }
+    if (const auto text = command_line.Value("--units")) {
+      const auto units = io::ParseBvhUnits(*text);
+      if (!units) throw UsageError("solve: --units must be m, cm, mm, in or a positive number, got '" + *text + "'");
+      options.bvh.file_units_per_metre = *units;
+    }
+    if (const auto text = command_line.Value("--up")) {
+      const auto axis = io::ParseBvhUpAxis(*text);
+      if (!axis) throw UsageError("solve: --up must be y or z, got '" + *text + "'");
+      options.bvh.up_axis = *axis;
+    }
+    options.ik.Check();
+    options.bvh.Check();
+    return options;
+  }
+
+  // "A:B", A <= B, both at least 1.
+  static void ParseFrameRange(const std::string& text, SolveCommandOptions& options) {
+    const std::size_t colon = text.find(':');
+    const auto number = [&text](const std::string& part) {
+      std::size_t used = 0;
+      long long value = 0;
+      try {
+        value = std::stoll(part, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != part.size() || value < 1 || value > 1000000000) {
+        throw UsageError("solve: --calibrate-frames must be A:B (frame numbers from 1, A <= B) or all, got '" +
+                         text + "'");
+      }
+      return static_cast<int>(value);
+    };
+    if (colon == std::string::npos) number("");
+    options.calibrate_first = number(text.substr(0, colon));
+    options.calibrate_last = number(text.substr(colon + 1));
+    if (*options.calibrate_first > *options.calibrate_last) number("");
+  }
+
+  static bool IsBuiltIn(std::string_view name) {
+    const auto& names = core::BuiltInBodyTemplateNames();
+    return std::find(names.begin(), names.end(), name) != names.end();
+  }
+};
+
+core::BodyTemplate LoadSkeleton(const SolveCommandOptions& options) {
+  if (options.height_m) {
+    core::BodyTemplateOptions size;
+    size.height_m = *options.height_m;
+    return core::BuiltInBodyTemplate(options.skeleton, size);
+  }
+  return io::LoadBodyTemplate(options.skeleton);
+}
+
+// The subject the take is solved with: the template as it is, a subject
+// file, or the template calibrated on a range of the take.
+struct Subject {
+  core::BodyTemplate body;
+  std::optional<solve::SubjectCalibrationReport> calibration;
+};
+
+Subject MakeSubject(const SolveCommandOptions& options, const core::BodyTemplate& body,
+                    const core::MarkerTrajectories& take) {
+  if (options.subject_path) {
+    core::BodyTemplate subject = io::ReadBodyTemplateFile(*options.subject_path);
+    if (subject.name != body.name) {
+      throw core::FileError(*options.subject_path, "is a subject of '" + subject.name + "', not of --skeleton " +
+                                                       options.skeleton + " ('" + body.name + "')");
+    }
+    return {std::move(subject), std::nullopt};
+  }
+  if (!options.calibrate) return {body, std::nullopt};
+  int first = 0, last = take.FrameCount() - 1;
+  if (options.calibrate_first) {
+    first = *options.calibrate_first - take.FirstFrame();
+    last = *options.calibrate_last - take.FirstFrame();
+    if (first < 0 || last >= take.FrameCount()) {
+      throw core::FileError(options.take_path,
+                            "has frames " + std::to_string(take.FirstFrame()) + " to " +
+                                std::to_string(take.FirstFrame() + take.FrameCount() - 1) +
+                                "; --calibrate-frames asks for " + std::to_string(*options.calibrate_first) + ":" +
+                                std::to_string(*options.calibrate_last));
+    }
+  }
+  solve::SubjectCalibrationOptions calibration_options;
+  calibration_options.ik = options.ik;
+  if (::isatty(STDERR_FILENO) != 0) std::fprintf(stderr, "solve: calibrating the subject...\n");
+  solve::SubjectCalibration calibration;
+  try {
+    calibration = solve::CalibrateSubject(body, take, first, last, calibration_options);
+  } catch (const core::Error& error) {
+    throw core::FileError(options.take_path, error.what());
+  }
+  if (options.save_subject_path) io::WriteBodyTemplateFile(calibration.subject, *options.save_subject_path);
+  return {std::move(calibration.subject), std::move(calibration.report)};
+}
+
+nlohmann::ordered_json CalibrationJson(const solve::SubjectCalibrationReport& report) {
+  nlohmann::ordered_json bones = nlohmann::ordered_json::array();
+  for (const solve::BoneLengthChange& bone : report.bones) {
+    bones.push_back({{"joint", bone.joint}, {"template_mm", bone.template_m * 1000.0},
+                     {"subject_mm", bone.subject_m * 1000.0}});
+  }
+  nlohmann::ordered_json markers = nlohmann::ordered_json::array();
+  for (const solve::MarkerOffsetChange& marker : report.markers) {
+    markers.push_back({{"name", marker.marker}, {"moved_mm", marker.moved_m * 1000.0}});
+  }
+  return {{"frames_used", report.frames_used},     {"scale", report.scale},
+          {"rms_before_mm", report.rms_before_m * 1000.0}, {"rms_after_mm", report.rms_after_m * 1000.0},
+          {"max_after_mm", report.max_after_m * 1000.0},   {"iterations", report.iterations},
+          {"time_s", report.seconds},              {"bones", std::move(bones)},
+          {"markers", std::move(markers)}};
+}
+
+core::MarkerTrajectories ReadTake(const fs::path& path) {
+  const io::C3dFile file = io::ReadC3d(path);
+  for (const io::C3dWarning& warning : file.warnings) PrintWarning(path, warning.message);
+  std::vector<io::C3dWarning> warnings;
+  core::MarkerTrajectories take;
+  try {
+    take = io::TrajectoriesFromC3d(file, {}, &warnings);
+  } catch (const core::FileError&) {
+    throw;
+  } catch (const core::Error& error) {
+    throw core::FileError(path, error.what());
+  }
+  for (const io::C3dWarning& warning : warnings) PrintWarning(path, warning.message);
+  if (take.FrameCount() == 0) throw core::FileError(path, "holds no frames");
+  if (!(take.RateHz() > 0.0)) throw core::FileError(path, "has no point rate (POINT:RATE), which the BVH needs");
+  return take;
+}
+
+// "1-3, 7, 10-12": the frames (C3D numbering) of a sorted list, as ranges.
+std::string FrameRanges(const std::vector<int>& frames) {
+  constexpr std::size_t kShown = 8;
+  std::string text;
+  std::size_t ranges = 0;
+  for (std::size_t i = 0; i < frames.size();) {
+    std::size_t j = i;
+    while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+    if (ranges == kShown) {
+      text += ", ...";
+      break;
+    }
+    if (ranges > 0) text += ", ";
+    text += std::to_string(frames[i]);
+    if (j > i) {
+      text += '-';
+      text += std::to_string(frames[j]);
+    }
+    ++ranges;
+    i = j + 1;
+  }
+  return text;
+}
+
+std::string Joined(const std::vector<std::string>& names) {
+  std::string text;
+  for (const std::string& name : names) {
+    if (!text.empty()) text += ' ';
+    text += name;
+  }
+  return text;
+}
+
+const char* OutcomeName(solve::FrameOutcome outcome) {
+  return outcome == solve::FrameOutcome::kSolved ? "solved" : "interpolated";
+}
+
+nlohmann::ordered_json ReportJson(const solve::TakeSolveReport& report, const solve::MarkerBinding& binding,
+                                  const core::MarkerTrajectories& take, const std::string& skeleton,
+                                  const std::vector<std::string>& warnings) {
+  nlohmann::ordered_json out;
+  out["skeleton"] = skeleton;
+  out["frames"] = report.frames.size();
+  out["frames_solved"] = report.frames_solved;
+  out["frames_interpolated"] = report.frames_interpolated;
+  out["cold_starts"] = report.cold_starts;
+  out["threads"] = report.threads;
+  out["time_s"] = report.seconds;
+  out["rms_mm"] = report.rms_m * 1000.0;
+  out["max_mm"] = report.max_m * 1000.0;
+  out["missing_markers"] = report.missing_markers;
+  out["unused_labels"] = binding.unused_labels;
+  nlohmann::ordered_json markers = nlohmann::ordered_json::array();
+  for (const solve::MarkerSolveReport& marker : report.markers) {
+    markers.push_back({{"name", marker.name},
+                       {"samples", marker.samples},
+                       {"rms_mm", marker.rms_m * 1000.0},
+                       {"max_mm", marker.max_m * 1000.0}});
+  }
+  out["per_marker"] = std::move(markers);
+  nlohmann::ordered_json frames = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < report.frames.size(); ++i) {
+    const solve::FrameSolveReport& frame = report.frames[i];
+    frames.push_back({{"frame", take.FirstFrame() + static_cast<int>(i)},
+                      {"outcome", OutcomeName(frame.outcome)},
+                      {"markers_seen", frame.markers_seen},
+                      {"rms_mm", frame.rms_m * 1000.0},
+                      {"max_mm", frame.max_m * 1000.0},
+                      {"iterations", frame.iterations},
+                      {"cold_start", frame.cold_start},
+                      {"converged", frame.converged}});
+  }
+  out["per_frame"] = std::move(frames);
+  out["warnings"] = warnings;
+  return out;
+}
+
+// The markers of largest residual RMS, "RFHD 0.41 mm, LWRA 0.38 mm, ...".
+std::string WorstMarkers(const solve::TakeSolveReport& report) {
+  std::vector<const solve::MarkerSolveReport*> seen;
+  for (const solve::MarkerSolveReport& marker : report.markers) {
+    if (marker.samples > 0) seen.push_back(&marker);
+  }
+  std::stable_sort(seen.begin(), seen.end(), [](const auto* a, const auto* b) { return a->rms_m > b->rms_m; });
+  std::string text;
+  for (std::size_t i = 0; i < seen.size() && i < kWorstMarkersShown; ++i) {
+    char figure[64];
+    std::snprintf(figure, sizeof figure, " %.3f mm", seen[i]->rms_m * 1000.0);
+    if (i > 0) text += ", ";
+    text += seen[i]->name;
+    text += figure;
+  }
+  return text.empty() ? "none" : text;
+}
+
+void PrintSummary(const SolveCommandOptions& options, const core::BodyTemplate& body,
+                  const solve::SkeletonModel& model, const solve::TakeSolveReport& report,
+                  const solve::MarkerBinding& binding) {
+  const int frames = static_cast<int>(report.frames.size());
+  std::printf("take:           %s (%d frames)\n", options.take_path.c_str(), frames);
+  std::printf("skeleton:       %s (%d joints, %d markers; %d in the take)\n", body.name.c_str(), model.JointCount(),
+              model.MarkerCount(), binding.BoundCount());
+  std::printf("frames:         %d solved, %d interpolated (too few markers), %d cold starts\n", report.frames_solved,
+              report.frames_interpolated, report.cold_starts);
+  std::printf("residual:       %.3f mm RMS, %.3f mm max\n", report.rms_m * 1000.0, report.max_m * 1000.0);
+  std::printf("worst markers:  %s\n", WorstMarkers(report).c_str());
+  if (!report.missing_markers.empty()) {
+    std::printf("missing:        %zu template markers not in the take: %s\n", report.missing_markers.size(),
+                Joined(report.missing_markers).c_str());
+  }
+  if (!binding.unused_labels.empty()) {
+    std::printf("unused labels:  %zu (%s)\n", binding.unused_labels.size(), Joined(binding.unused_labels).c_str());
+  }
+  std::printf("time:           %.2f s (%.0f frames/s, %d threads)\n", report.seconds,
+              report.seconds > 0.0 ? frames / report.seconds : 0.0, report.threads);
+  std::printf("written to:     %s\n", options.out_path.c_str());
+}
+
+}  // namespace
+
+int RunSolve(const std::vector<std::string>& args) {
+  const CommandLine command_line("solve", args,
+                                 {"--skeleton", "--out", "--report", "--height", "--threads", "--euler", "--units",
+                                  "--up", "--subject", "--calibrate-frames", "--save-subject"},
+                                 {"--help"});
+  if (command_line.Has("--help")) {
+    std::cout << kHelp;
+    return 0;
+  }
+  const SolveCommandOptions options = SolveCommandOptions::Parse(command_line);
+
+  // Everything is loaded and bound before the long part, so a bad input
+  // fails at once.
+  const core::BodyTemplate body = LoadSkeleton(options);
+  const core::MarkerTrajectories take = ReadTake(options.take_path);
+  const auto bind = [&](const solve::SkeletonModel& model) {
+    try {
+      return solve::BindMarkers(model, take);
+    } catch (const core::Error& error) {
+      throw core::FileError(options.take_path, std::string(error.what()) + "; " + kLabelHint + options.skeleton);
+    }
+  };
+  bind(solve::SkeletonModel(body));  // before calibrating, so that an unlabelled take fails at once
+  const Subject subject = MakeSubject(options, body, take);
+  if (subject.calibration) {
+    const solve::SubjectCalibrationReport& calibration = *subject.calibration;
+    std::printf("subject:        calibrated on %d frames, scale %.3f, marker residual RMS %.2f -> %.2f mm (%.1f s)\n",
+                calibration.frames_used, calibration.scale, calibration.rms_before_m * 1000.0,
+                calibration.rms_after_m * 1000.0, calibration.seconds);
+    if (options.save_subject_path) std::printf("subject file:   %s\n", options.save_subject_path->c_str());
+  }
+  const solve::SkeletonModel model(subject.body);
+  const solve::MarkerBinding binding = bind(model);
+  std::vector<std::string> warnings;
+  if (!binding.missing_markers.empty()) {
+    warnings.push_back(std::to_string(binding.missing_markers.size()) + " markers of " + body.name +
+                       " are not in the take: " + Joined(binding.missing_markers));
+    PrintWarning(options.take_path, warnings.back());
+  }
+
+  if (::isatty(STDERR_FILENO) != 0) {
+    std::fprintf(stderr, "solve: %d frames...\n", take.FrameCount());
+  }
+  solve::TakeSolution solution;
+  try {
+    solution = solve::SolveTake(model, take, options.ik);
+  } catch (const core::Error& error) {
+    // The options were checked above: what is left is about the take.
+    throw core::FileError(options.take_path, error.what());
+  }
+  const solve::TakeSolveReport& report = solution.report;
+  if (report.frames_interpolated > 0) {
+    std::vector<int> interpolated;
+    for (std::size_t i = 0; i < report.frames.size(); ++i) {
+      if (report.frames[i].outcome == solve::FrameOutcome::kInterpolated) {
+        interpolated.push_back(take.FirstFrame() + static_cast<int>(i));
+      }
+    }
+    warnings.push_back(std::to_string(report.frames_interpolated) +
+                       " frames had too few markers and were interpolated between solved frames: " +
+                       FrameRanges(interpolated));
+    PrintWarning(options.take_path, warnings.back());
+  }
+
+  io::WriteBvh(options.out_path, model.skeleton(), solution.motion, options.bvh);
+  PrintSummary(options, body, model, report, binding);
+  if (options.report_path) {
+    nlohmann::ordered_json json = ReportJson(report, binding, take, body.name, warnings);
+    if (subject.calibration) json["calibration"] = CalibrationJson(*subject.calibration);
+    io::WriteFileAtomically(*options.report_path, [&](std::ostream& stream) { stream << json.dump(2) << "\n"; });
+    std::printf("report:         %s\n", options.report_path->c_str());
+  }
+  return 0;
+}
+
+}  // namespace opticap::cli

@@ -1,0 +1,95 @@
+// The skeleton solver on real takes (../shared/data/c3d): the subject
+// calibrated on the whole take, then every frame solved. The goal (OpenSim's
+// own bounds are RMS < 10 mm, max < 20 mm on bony landmarks): marker
+// residual RMS ≤ 10 mm and max ≤ 30 mm, no frame failing. What is reached
+// is asserted (85_02: every frame solved, RMS); the whole goal has a test of
+// its own, disabled until it is reached (--gtest_also_run_disabled_tests
+// prints the figures).
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "opticap/core/body_template.h"
+#include "opticap/io/c3d_reader.h"
+#include "opticap/io/c3d_trajectories.h"
+#include "opticap/solve/subject_calibration.h"
+#include "opticap/solve/take_solver.h"
+#include "shared_data.h"
+
+namespace opticap::tests {
+namespace {
+
+struct RealTake {
+  const char* file;
+  const char* skeleton;
+};
+
+void PrintTo(const RealTake& take, std::ostream* out) { *out << take.file << " (" << take.skeleton << ")"; }
+
+// The take solved with its subject calibrated on all of it, the figures printed.
+solve::TakeSolveReport SolveWithCalibration(const RealTake& real) {
+  const core::MarkerTrajectories take = io::TrajectoriesFromC3d(io::ReadC3d(SharedDataDir() / "c3d" / real.file));
+  const solve::SubjectCalibration calibration =
+      solve::CalibrateSubject(core::BuiltInBodyTemplate(real.skeleton), take, 0, take.FrameCount() - 1, {});
+  const solve::SubjectCalibrationReport& calibration_report = calibration.report;
+  std::printf("%s: calibrated on all %d frames (%d used): scale %.3f, residual RMS %.2f -> %.2f mm, %.1f s\n",
+              real.file, take.FrameCount(), calibration_report.frames_used, calibration_report.scale,
+              calibration_report.rms_before_m * 1e3, calibration_report.rms_after_m * 1e3, calibration_report.seconds);
+  const solve::TakeSolution solution = solve::SolveTake(solve::SkeletonModel(calibration.subject), take, {});
+  const solve::TakeSolveReport& report = solution.report;
+  std::vector<solve::MarkerSolveReport> markers = report.markers;
+  std::sort(markers.begin(), markers.end(), [](const auto& a, const auto& b) { return a.max_m > b.max_m; });
+  int not_converged = 0;
+  for (const solve::FrameSolveReport& frame : report.frames) not_converged += frame.converged ? 0 : 1;
+  std::printf("%s: %d frames, %d solved, %d interpolated, %d stopped by the iteration limit; marker residual RMS "
+              "%.2f mm, max %.2f mm; %.2f s\n",
+              real.file, take.FrameCount(), report.frames_solved, report.frames_interpolated, not_converged,
+              report.rms_m * 1e3, report.max_m * 1e3, report.seconds);
+  for (std::size_t i = 0; i < 5 && i < markers.size(); ++i) {
+    std::printf("  %-6s RMS %.2f mm, max %.2f mm\n", markers[i].name.c_str(), markers[i].rms_m * 1e3,
+                markers[i].max_m * 1e3);
+  }
+  return report;
+}
+
+// Takes that reach the RMS goal: asserted.
+class SolveRealTake : public ::testing::TestWithParam<RealTake> {};
+
+TEST_P(SolveRealTake, FitsEveryFrameWithinTheRmsGoal) {
+  OPTICAP_SKIP_WITHOUT_SHARED_DATA("c3d");
+  const solve::TakeSolveReport report = SolveWithCalibration(GetParam());
+  EXPECT_EQ(report.frames_interpolated, 0);
+  EXPECT_EQ(report.frames_solved, static_cast<int>(report.frames.size()));
+  EXPECT_LE(report.rms_m, 0.010);
+}
+
+// The whole goal, which no take reaches yet (HDM_bd: RMS 10.5 mm; both:
+// max 100 to 220 mm, wrist and foot markers), disabled until they do.
+class SolveRealTakeNotYet : public ::testing::TestWithParam<RealTake> {};
+
+TEST_P(SolveRealTakeNotYet, DISABLED_FitsEveryMarkerWithinTheGoal) {
+  OPTICAP_SKIP_WITHOUT_SHARED_DATA("c3d");
+  const solve::TakeSolveReport report = SolveWithCalibration(GetParam());
+  EXPECT_EQ(report.frames_interpolated, 0);
+  EXPECT_LE(report.rms_m, 0.010);
+  EXPECT_LE(report.max_m, 0.030);
+}
+
+std::string TakeName(const ::testing::TestParamInfo<RealTake>& info) {
+  std::string name = info.param.file;
+  name = name.substr(0, name.find('.'));
+  std::replace(name.begin(), name.end(), '-', '_');
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Cmu, SolveRealTake, ::testing::Values(RealTake{"85_02.c3d", "cmu41"}), TakeName);
+INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, SolveRealTakeNotYet,
+                         ::testing::Values(RealTake{"85_02.c3d", "cmu41"},
+                                           RealTake{"HDM_bd_05-01_01_120.c3d", "hdm05"}),
+                         TakeName);
+
+}  // namespace
+}  // namespace opticap::tests
