@@ -17,6 +17,8 @@ opticap_add_library(solve
     # the subject
     src/subject_scale.cc
     src/subject_calibration.cc
+    # another skeleton
+    src/retargeting.cc
   PUBLIC_DEPS opticap::core
   PRIVATE_DEPS opticap::triangulate Ceres::ceres
 )
@@ -32,3 +34,4 @@ opticap_add_test(solve pose_solver_test SOURCES src/pose_solver_test.cc
                  DEPS opticap::solve opticap_solve_test_support)
 opticap_add_test(solve subject_calibration_test SOURCES src/subject_calibration_test.cc
                  DEPS opticap::solve opticap::synthetic)
+opticap_add_test(solve retargeting_test SOURCES src/retargeting_test.cc DEPS opticap::solve opticap::synthetic)
