@@ -36,7 +36,12 @@ include(OpticapHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
+# imgcodecs serves only the tests (an independent PNG reader to compare
+# with). The libraries read and write PNG with libpng: imgcodecs brings ~140
+# shared libraries (GDAL, GDCM, ...) into a program, ~0.2 CPU-s of dynamic
+# loading at each start of `opticap`.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(PNG REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(glm REQUIRED)
 find_package(apriltag REQUIRED)

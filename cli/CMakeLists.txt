@@ -20,6 +20,11 @@ add_executable(opticap
 )
 target_link_libraries(opticap PRIVATE opticap::io opticap::synthetic opticap::detect opticap::triangulate opticap::solve nlohmann_json::nlohmann_json
   tomlplusplus::tomlplusplus)
+# Eigen, nlohmann/json and the common std headers, parsed once for the
+# executable rather than once per source (cmake/library_pch.h; each source
+# still includes what it uses). -DCMAKE_DISABLE_PRECOMPILE_HEADERS=ON builds
+# without.
+target_precompile_headers(opticap PRIVATE ${PROJECT_SOURCE_DIR}/cmake/library_pch.h <nlohmann/json.hpp>)
 
 # A small take written by opticap's own C3D writer, for the README's main job.
 add_executable(opticap_sample_take sample_take_main.cc)

@@ -40,7 +40,7 @@ opticap_add_library(io
     src/observation_recording.cc
     src/observation_frames.cc
   PUBLIC_DEPS opticap::core
-  PRIVATE_DEPS tomlplusplus::tomlplusplus opencv_core opencv_imgcodecs
+  PRIVATE_DEPS tomlplusplus::tomlplusplus opencv_core PNG::PNG
 )
 
 # The tests share io_test_support (fresh folders, file text, C3D parameter
@@ -103,7 +103,7 @@ opticap_add_test(io rig_file_test SOURCES src/rig_file_test.cc
   DEPS opticap::io opticap_io_test_support opencv_core)
 opticap_add_test(io rodrigues_test SOURCES src/rodrigues_test.cc DEPS opticap::io opencv_core opencv_calib3d)
 opticap_add_test(io image_file_test SOURCES src/image_file_test.cc
-  DEPS opticap::io opticap_io_test_support opencv_core opencv_imgcodecs)
+  DEPS opticap::io opticap_io_test_support opencv_core opencv_imgcodecs ZLIB::ZLIB)
 opticap_add_test(io frame_payload_codec_test SOURCES src/frame_payload_codec_test.cc
   DEPS opticap::io opticap_io_test_support)
 opticap_add_test(io record_file_test SOURCES src/record_file_test.cc

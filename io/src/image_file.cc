@@ -1,15 +1,17 @@
 #include "opticap/io/image_file.h"
 
-#include <algorithm>
+#include <png.h>
+
+#include <bit>
+#include <csetjmp>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <ostream>
 #include <string>
 #include <system_error>
 #include <vector>
-
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "opticap/core/error.h"
 #include "opticap/io/atomic_file.h"
@@ -32,6 +34,15 @@ struct Header {
   std::int64_t width = 0;
   std::int64_t height = 0;
   int bytes_per_pixel = 1;
+  int png_bit_depth = 8;  // 1, 2, 4, 8 or 16 (PNG only)
+};
+
+// Where the pixels of a PGM file start, and how they are stored.
+struct PgmLayout {
+  Header header;
+  bool binary = true;
+  std::int64_t max_value = 255;
+  std::size_t pixels_at = 0;  // just after the maximum grey level's digits
 };
 
 std::uint32_t BigEndian32(const std::uint8_t* bytes) {
@@ -45,6 +56,11 @@ void CheckSides(const std::filesystem::path& path, const Header& header) {
     throw core::FileError(path, "image of " + std::to_string(header.width) + " x " + std::to_string(header.height) +
                                     " pixels is larger than opticap reads");
   }
+}
+
+core::Image BlankImage(const Header& header) {
+  return core::Image({static_cast<int>(header.width), static_cast<int>(header.height)},
+                     header.bytes_per_pixel == 2 ? core::PixelFormat::kMono16 : core::PixelFormat::kMono8);
 }
 
 Header CheckPng(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
@@ -69,6 +85,7 @@ Header CheckPng(const std::filesystem::path& path, const std::vector<std::uint8_
   if (bit_depth != 1 && bit_depth != 2 && bit_depth != 4 && bit_depth != 8 && bit_depth != 16) {
     throw core::FileError(path, "PNG bit depth " + std::to_string(bit_depth) + " is not valid");
   }
+  header.png_bit_depth = bit_depth;
   header.bytes_per_pixel = bit_depth == 16 ? 2 : 1;
   CheckSides(path, header);
   const std::int64_t raw_bytes = header.width * header.height * header.bytes_per_pixel;
@@ -82,11 +99,174 @@ Header CheckPng(const std::filesystem::path& path, const std::vector<std::uint8_
   return header;
 }
 
-// The next header token of a PGM file: skips white space and # comments.
+// ---- libpng ----------------------------------------------------------------
+// libpng reports an error by calling an error function that must not return;
+// OnPngError keeps the message and jumps back to the setjmp in RunPngSteps,
+// which returns false. Only libpng's frames and the plain *PngSteps functions
+// (no objects with destructors) lie between the two, so the jump skips no
+// C++ cleanup; the caller turns the message into a core::FileError.
+
+struct PngFailure {
+  char message[240] = "";
+};
+
+[[noreturn]] void OnPngError(png_structp png, png_const_charp message) {
+  auto* failure = static_cast<PngFailure*>(png_get_error_ptr(png));
+  std::snprintf(failure->message, sizeof failure->message, "%s", message);
+  png_longjmp(png, 1);
+}
+
+// Warnings (an unknown or damaged ancillary chunk, which libpng skips) do not
+// affect the pixels; they are not printed.
+void OnPngWarning(png_structp, png_const_charp) {}
+
+bool RunPngSteps(png_structp png, void (*steps)(png_structp, void*), void* context) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  steps(png, context);
+  return true;
+}
+
+// What DecodePngSteps reads from and writes to.
+struct PngDecoding {
+  const std::uint8_t* bytes = nullptr;  // the whole file
+  std::size_t size = 0;
+  std::size_t at = 0;
+  png_infop info = nullptr;
+  Header header;                 // as CheckPng read it from IHDR
+  png_bytep* rows = nullptr;     // header.height rows of the image, top first
+};
+
+void ReadPngBytes(png_structp png, png_bytep out, std::size_t count) {
+  auto* decoding = static_cast<PngDecoding*>(png_get_io_ptr(png));
+  if (count > decoding->size - decoding->at) png_error(png, "file ends early");
+  std::memcpy(out, decoding->bytes + decoding->at, count);
+  decoding->at += count;
+}
+
+void DecodePngSteps(png_structp png, void* context) {
+  PngDecoding& decoding = *static_cast<PngDecoding*>(context);
+  png_set_read_fn(png, &decoding, ReadPngBytes);
+  png_read_info(png, decoding.info);
+  png_uint_32 width = 0;
+  png_uint_32 height = 0;
+  int bit_depth = 0;
+  int colour_type = 0;
+  png_get_IHDR(png, decoding.info, &width, &height, &bit_depth, &colour_type, nullptr, nullptr, nullptr);
+  const Header& header = decoding.header;
+  if (width != header.width || height != header.height || bit_depth != header.png_bit_depth ||
+      colour_type != PNG_COLOR_TYPE_GRAY) {
+    png_error(png, "header differs from the IHDR chunk");
+  }
+  // 1-, 2- and 4-bit grey becomes 8-bit with the bits repeated (1 -> 255 for
+  // 1-bit), as other readers do; a tRNS chunk is ignored (no alpha).
+  if (bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+  if (bit_depth == 16 && std::endian::native == std::endian::little) png_set_swap(png);
+  png_set_interlace_handling(png);
+  png_read_update_info(png, decoding.info);
+  const std::size_t row_bytes = static_cast<std::size_t>(width) * static_cast<std::size_t>(header.bytes_per_pixel);
+  if (png_get_rowbytes(png, decoding.info) != row_bytes) png_error(png, "unexpected row length");
+  png_read_image(png, decoding.rows);
+  png_read_end(png, nullptr);
+}
+
+// What EncodePngSteps reads from and writes to.
+struct PngEncoding {
+  std::ostream* out = nullptr;  // its exception mask clear: failures set badbit
+  png_infop info = nullptr;
+  const std::uint8_t* pixels = nullptr;
+  int width = 0;
+  int height = 0;
+  int bit_depth = 8;
+  int compression_level = 1;
+};
+
+void WritePngBytes(png_structp png, png_bytep data, std::size_t count) {
+  auto* encoding = static_cast<PngEncoding*>(png_get_io_ptr(png));
+  encoding->out->write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(count));
+  if (!*encoding->out) png_error(png, "writing failed (disk full?)");
+}
+
+// Without it libpng would fflush its output pointer as a FILE*.
+void FlushNothing(png_structp) {}
+
+void EncodePngSteps(png_structp png, void* context) {
+  PngEncoding& encoding = *static_cast<PngEncoding*>(context);
+  png_set_write_fn(png, &encoding, WritePngBytes, FlushNothing);
+  png_set_compression_level(png, encoding.compression_level);
+  // Level 0 asks for speed over size: no row filters to try either.
+  if (encoding.compression_level == 0) png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+  png_set_IHDR(png, encoding.info, static_cast<png_uint_32>(encoding.width), static_cast<png_uint_32>(encoding.height),
+               encoding.bit_depth, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, encoding.info);
+  if (encoding.bit_depth == 16 && std::endian::native == std::endian::little) png_set_swap(png);
+  const std::size_t row_bytes = static_cast<std::size_t>(encoding.width * encoding.bit_depth / 8);
+  for (int y = 0; y < encoding.height; ++y) {
+    png_write_row(png, encoding.pixels + static_cast<std::size_t>(y) * row_bytes);
+  }
+  png_write_end(png, nullptr);
+}
+
+// Owns libpng's read or write state.
+class PngState {
+ public:
+  enum class Direction { kRead, kWrite };
+  PngState(Direction direction, PngFailure& failure) : direction_(direction) {
+    png_ = direction == Direction::kRead
+               ? png_create_read_struct(PNG_LIBPNG_VER_STRING, &failure, OnPngError, OnPngWarning)
+               : png_create_write_struct(PNG_LIBPNG_VER_STRING, &failure, OnPngError, OnPngWarning);
+    if (png_ != nullptr) info_ = png_create_info_struct(png_);
+  }
+  ~PngState() {
+    if (direction_ == Direction::kRead) {
+      png_destroy_read_struct(&png_, &info_, nullptr);
+    } else {
+      png_destroy_write_struct(&png_, &info_);
+    }
+  }
+  PngState(const PngState&) = delete;
+  PngState& operator=(const PngState&) = delete;
+
+  bool Ready() const { return png_ != nullptr && info_ != nullptr; }
+  png_structp Png() const { return png_; }
+  png_infop Info() const { return info_; }
+
+ private:
+  Direction direction_;
+  png_structp png_ = nullptr;
+  png_infop info_ = nullptr;
+};
+
+core::Image DecodePng(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes, const Header& header) {
+  core::Image image = BlankImage(header);
+  const std::size_t row_bytes =
+      static_cast<std::size_t>(header.width) * static_cast<std::size_t>(header.bytes_per_pixel);
+  std::vector<png_bytep> rows(static_cast<std::size_t>(header.height));
+  for (std::size_t y = 0; y < rows.size(); ++y) rows[y] = image.Bytes().data() + y * row_bytes;
+
+  PngFailure failure;
+  const PngState state(PngState::Direction::kRead, failure);
+  if (!state.Ready()) throw core::FileError(path, "out of memory for the PNG decoder");
+  PngDecoding decoding;
+  decoding.bytes = bytes.data();
+  decoding.size = bytes.size();
+  decoding.info = state.Info();
+  decoding.header = header;
+  decoding.rows = rows.data();
+  if (!RunPngSteps(state.Png(), DecodePngSteps, &decoding)) {
+    throw core::FileError(path, std::string("corrupt or truncated image data (") + failure.message + ")");
+  }
+  return image;
+}
+
+// ---- PGM -------------------------------------------------------------------
+
+bool IsPgmSpace(std::uint8_t c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f'; }
+
+// The next number of a PGM file: skips white space and # comments.
 bool NextPgmToken(const std::vector<std::uint8_t>& bytes, std::size_t& at, std::int64_t& value) {
-  const auto is_space = [](std::uint8_t c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f'; };
   while (at < bytes.size()) {
-    if (is_space(bytes[at])) {
+    if (IsPgmSpace(bytes[at])) {
       ++at;
     } else if (bytes[at] == '#') {
       while (at < bytes.size() && bytes[at] != '\n' && bytes[at] != '\r') ++at;
@@ -104,27 +284,68 @@ bool NextPgmToken(const std::vector<std::uint8_t>& bytes, std::size_t& at, std::
   return true;
 }
 
-Header CheckPgm(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
-  const bool binary = bytes[1] == '5';
+PgmLayout CheckPgm(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
+  PgmLayout layout;
+  layout.binary = bytes[1] == '5';
   std::size_t at = 2;
-  Header header;
-  std::int64_t max_value = 0;
+  Header& header = layout.header;
   if (!NextPgmToken(bytes, at, header.width) || !NextPgmToken(bytes, at, header.height) ||
-      !NextPgmToken(bytes, at, max_value)) {
+      !NextPgmToken(bytes, at, layout.max_value)) {
     throw core::FileError(path, "PGM header is truncated or not numbers");
   }
-  if (max_value < 1 || max_value > 65535) {
-    throw core::FileError(path, "PGM maximum grey level " + std::to_string(max_value) + " is not in 1..65535");
+  if (layout.max_value < 1 || layout.max_value > 65535) {
+    throw core::FileError(path, "PGM maximum grey level " + std::to_string(layout.max_value) + " is not in 1..65535");
   }
-  header.bytes_per_pixel = max_value > 255 ? 2 : 1;
+  header.bytes_per_pixel = layout.max_value > 255 ? 2 : 1;
   CheckSides(path, header);
   const std::int64_t pixels = header.width * header.height;
   // Binary: one white-space byte, then the pixels. ASCII: at least a digit
   // and a separator per pixel.
   const std::int64_t remaining = static_cast<std::int64_t>(bytes.size() - at);
-  const std::int64_t needed = binary ? 1 + pixels * header.bytes_per_pixel : 2 * pixels - 1;
+  const std::int64_t needed = layout.binary ? 1 + pixels * header.bytes_per_pixel : 2 * pixels - 1;
   if (remaining < needed) throw core::FileError(path, "truncated PGM file");
-  return header;
+  layout.pixels_at = at;
+  return layout;
+}
+
+// Grey levels as stored (binary 16-bit ones are big-endian), each at most the
+// header's maximum.
+core::Image DecodePgm(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes,
+                      const PgmLayout& layout) {
+  core::Image image = BlankImage(layout.header);
+  const bool deep = layout.header.bytes_per_pixel == 2;
+  std::size_t at = layout.pixels_at;
+  if (layout.binary) {
+    if (!IsPgmSpace(bytes[at])) throw core::FileError(path, "corrupt PGM file: no white space before the pixels");
+    ++at;
+  }
+  for (int y = 0; y < image.Height(); ++y) {
+    for (int x = 0; x < image.Width(); ++x) {
+      std::int64_t value = 0;
+      if (!layout.binary) {
+        if (!NextPgmToken(bytes, at, value)) {
+          throw core::FileError(path, "truncated or corrupt PGM file: no grey level for pixel (" + std::to_string(x) +
+                                          ", " + std::to_string(y) + ")");
+        }
+      } else if (deep) {
+        value = (std::int64_t{bytes[at]} << 8) | bytes[at + 1];
+        at += 2;
+      } else {
+        value = bytes[at++];
+      }
+      if (value > layout.max_value) {
+        throw core::FileError(path, "corrupt PGM file: grey level " + std::to_string(value) + " at pixel (" +
+                                        std::to_string(x) + ", " + std::to_string(y) + ") is above its maximum " +
+                                        std::to_string(layout.max_value));
+      }
+      if (deep) {
+        image.Row16(y)[static_cast<std::size_t>(x)] = static_cast<std::uint16_t>(value);
+      } else {
+        image.Row8(y)[static_cast<std::size_t>(x)] = static_cast<std::uint8_t>(value);
+      }
+    }
+  }
+  return image;
 }
 
 std::vector<std::uint8_t> ReadBytes(const std::filesystem::path& path) {
@@ -144,54 +365,20 @@ std::vector<std::uint8_t> ReadBytes(const std::filesystem::path& path) {
   return bytes;
 }
 
-std::string OneLine(std::string text) {
-  std::replace(text.begin(), text.end(), '\n', ' ');
-  return text;
-}
-
 }  // namespace
 
 core::Image ReadImageFile(const std::filesystem::path& path) {
   const std::vector<std::uint8_t> bytes = ReadBytes(path);
-  Header header;
   if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPngSignature, 8) == 0) {
-    header = CheckPng(path, bytes);
-  } else if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '2')) {
-    header = CheckPgm(path, bytes);
-  } else if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '6' || bytes[1] == '3')) {
+    return DecodePng(path, bytes, CheckPng(path, bytes));
+  }
+  if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '2')) {
+    return DecodePgm(path, bytes, CheckPgm(path, bytes));
+  }
+  if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '6' || bytes[1] == '3')) {
     throw core::FileError(path, kColourProblem);
-  } else {
-    throw core::FileError(path, "is not a PNG or PGM image");
   }
-
-  cv::Mat decoded;
-  try {
-    const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U, const_cast<std::uint8_t*>(bytes.data()));
-    decoded = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& error) {
-    throw core::FileError(path, "cannot decode the image: " + OneLine(error.what()));
-  }
-  if (decoded.empty()) throw core::FileError(path, "corrupt or truncated image data");
-  if (decoded.channels() != 1) throw core::FileError(path, kColourProblem);
-  if (decoded.cols != header.width || decoded.rows != header.height) {
-    throw core::FileError(path, "decoded image size differs from its header");
-  }
-  core::PixelFormat format;
-  if (decoded.depth() == CV_8U) {
-    format = core::PixelFormat::kMono8;
-  } else if (decoded.depth() == CV_16U) {
-    format = core::PixelFormat::kMono16;
-  } else {
-    throw core::FileError(path, "pixels are neither 8- nor 16-bit unsigned");
-  }
-
-  core::Image image({decoded.cols, decoded.rows}, format);
-  const std::size_t row_bytes = static_cast<std::size_t>(decoded.cols) * static_cast<std::size_t>(BytesPerPixel(format));
-  const std::span<std::uint8_t> pixels = image.Bytes();
-  for (int y = 0; y < decoded.rows; ++y) {
-    std::memcpy(pixels.data() + static_cast<std::size_t>(y) * row_bytes, decoded.ptr(y), row_bytes);
-  }
-  return image;
+  throw core::FileError(path, "is not a PNG or PGM image");
 }
 
 void WritePng(const core::Image& image, const std::filesystem::path& path, int compression_level) {
@@ -199,18 +386,22 @@ void WritePng(const core::Image& image, const std::filesystem::path& path, int c
   if (compression_level < 0 || compression_level > 9) {
     throw core::FileError(path, "PNG compression level " + std::to_string(compression_level) + " is not in 0..9");
   }
-  const int type = image.Format() == core::PixelFormat::kMono16 ? CV_16UC1 : CV_8UC1;
-  const cv::Mat pixels(image.Height(), image.Width(), type, const_cast<std::uint8_t*>(image.Bytes().data()));
-  std::vector<std::uint8_t> encoded;
-  try {
-    if (!cv::imencode(".png", pixels, encoded, {cv::IMWRITE_PNG_COMPRESSION, compression_level})) {
-      throw core::FileError(path, "OpenCV could not encode the PNG");
-    }
-  } catch (const cv::Exception& error) {
-    throw core::FileError(path, "cannot encode the PNG: " + OneLine(error.what()));
-  }
   WriteFileAtomically(path, [&](std::ostream& out) {
-    out.write(reinterpret_cast<const char*>(encoded.data()), static_cast<std::streamsize>(encoded.size()));
+    out.exceptions(std::ios::goodbit);  // WritePngBytes must not throw through libpng
+    PngFailure failure;
+    const PngState state(PngState::Direction::kWrite, failure);
+    if (!state.Ready()) throw core::FileError(path, "out of memory for the PNG encoder");
+    PngEncoding encoding;
+    encoding.out = &out;
+    encoding.info = state.Info();
+    encoding.pixels = image.Bytes().data();
+    encoding.width = image.Width();
+    encoding.height = image.Height();
+    encoding.bit_depth = image.Format() == core::PixelFormat::kMono16 ? 16 : 8;
+    encoding.compression_level = compression_level;
+    if (!RunPngSteps(state.Png(), EncodePngSteps, &encoding)) {
+      throw core::FileError(path, std::string("cannot encode the PNG: ") + failure.message);
+    }
   });
 }
 
