@@ -11,6 +11,7 @@ opticap_add_library(solve
     src/marker_cost.cc
     src/joint_priors.cc
     src/initial_pose.cc
+    src/pose_blocks.cc
     src/pose_solver.cc
     # a whole take
     src/take_solver.cc

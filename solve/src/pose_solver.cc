@@ -11,6 +11,7 @@
 
 #include "joint_priors.h"
 #include "marker_cost.h"
+#include "pose_blocks.h"
 #include "opticap/core/error.h"
 #include "opticap/solve/initial_pose.h"
 #include "opticap/solve/skeleton_data.h"
@@ -70,29 +71,7 @@ PoseSolver::Problem::Problem(const SkeletonModel& model_in, const IkOptions& opt
 
   const PriorWeights weights{options.smoothness_m_per_rad, options.smoothness_m_per_m, options.rest_m_per_rad,
                              options.limit_m_per_rad};
-  for (const ModelJoint& joint : model.joints()) {
-    double* block = parameters.data() + joint.first_parameter;
-    switch (joint.joint.type) {
-      case core::JointType::kFreeRoot:
-        problem.AddParameterBlock(block, 3);
-        problem.AddParameterBlock(block + 3, 4, &quaternion_manifold);
-        problem.AddResidualBlock(MakeTranslationPrior(joint, input, weights), nullptr, block);
-        problem.AddResidualBlock(MakeRotationPrior(joint, input, weights), nullptr, block + 3);
-        break;
-      case core::JointType::kBall:
-        problem.AddParameterBlock(block, 4, &quaternion_manifold);
-        break;
-      case core::JointType::kUniversal:
-      case core::JointType::kHinge:
-        problem.AddParameterBlock(block, joint.parameter_count);
-        break;
-      case core::JointType::kFixed:
-        continue;
-    }
-    if (joint.joint.type == core::JointType::kFreeRoot) continue;
-    problem.AddResidualBlock(MakeRotationPrior(joint, input, weights), nullptr, block);
-    if (ceres::CostFunction* limit = MakeLimitCost(joint, weights)) problem.AddResidualBlock(limit, nullptr, block);
-  }
+  AddPoseBlocks(model, parameters.data(), input, weights, /*root_priors=*/true, &quaternion_manifold, problem);
   for (int m = 0; m < model.MarkerCount(); ++m) {
     if (model.marker(m).weight <= 0.0) continue;
     auto* cost = new MarkerCost(model, m, input);

@@ -15,6 +15,7 @@
 
 #include "joint_priors.h"
 #include "marker_cost.h"
+#include "pose_blocks.h"
 #include "opticap/core/error.h"
 #include "opticap/solve/marker_binding.h"
 #include "opticap/solve/pose_solver.h"
@@ -336,24 +337,7 @@ SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::
     input.previous_parameters = frame->parameters;
     input.smoothness_weight = 0.0;
     double* parameters = frame->parameters.data();
-    for (const ModelJoint& joint : model.joints()) {
-      double* block = parameters + joint.first_parameter;
-      if (joint.joint.type == core::JointType::kFreeRoot) {
-        problem.AddParameterBlock(block, 3);
-        block += 3;
-        problem.AddParameterBlock(block, 4, &quaternion_manifold);
-      } else if (joint.joint.type == core::JointType::kBall) {
-        problem.AddParameterBlock(block, 4, &quaternion_manifold);
-      } else if (joint.parameter_count > 0) {
-        problem.AddParameterBlock(block, joint.parameter_count);
-      } else {
-        continue;
-      }
-      if (joint.joint.type != core::JointType::kFreeRoot) {
-        problem.AddResidualBlock(MakeRotationPrior(joint, input, pose_weights), nullptr, block);
-      }
-      if (ceres::CostFunction* limit = MakeLimitCost(joint, pose_weights)) problem.AddResidualBlock(limit, nullptr, block);
-    }
+    AddPoseBlocks(model, parameters, input, pose_weights, /*root_priors=*/false, &quaternion_manifold, problem);
     for (int m = 0; m < model.MarkerCount(); ++m) {
       if (!frame->markers.seen[m] || model.marker(m).weight <= 0.0) continue;
       input.marker_weight[m] = model.marker(m).weight;
