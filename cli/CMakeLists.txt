@@ -15,6 +15,7 @@ add_executable(opticap
   synth_command.cc
   detect_command.cc
   observation_recording_info.cc
+  gap_fill_report.cc
   reconstruct_command.cc
   solve_command.cc
 )

@@ -1,8 +1,10 @@
 // `opticap solve TAKE.c3d --skeleton NAME|FILE [--subject SUBJECT.toml |
 // --calibrate-frames A:B [--save-subject SUBJECT.toml]] --out TAKE.bvh
-// [--report FILE.json] [--height M] [--threads N] [--euler ORDER]
-// [--units m|cm|mm|in|NUMBER] [--up y|z]`: labelled marker trajectories to
-// joint rotations (solve/take_solver.h), with the subject calibrated
+// [--report FILE.json] [--fill-gaps N] [--filter-hz F] [--height M]
+// [--threads N] [--euler ORDER] [--units m|cm|mm|in|NUMBER] [--up y|z]`:
+// labelled marker trajectories, gaps filled and low-pass filtered if asked
+// (triangulate/gap_filling.h, triangulate/trajectory_filter.h), to joint
+// rotations (solve/take_solver.h), with the subject calibrated
 // (solve/subject_calibration.h) or read from a subject file, written as BVH.
 
 #include <unistd.h>
@@ -19,6 +21,7 @@
 
 #include "command_line.h"
 #include "commands.h"
+#include "gap_fill_report.h"
 #include "opticap/core/body_template.h"
 #include "opticap/core/error.h"
 #include "opticap/core/euler.h"
@@ -34,6 +37,8 @@
 #include "opticap/solve/skeleton_model.h"
 #include "opticap/solve/subject_calibration.h"
 #include "opticap/solve/take_solver.h"
+#include "opticap/triangulate/gap_filling.h"
+#include "opticap/triangulate/trajectory_filter.h"
 #include "warnings.h"
 
 namespace opticap::cli {
@@ -45,12 +50,13 @@ namespace fs = std::filesystem;
 constexpr const char* kLabelHint = "label it first: opticap reconstruct ... --markerset ";
 constexpr long long kMaxThreads = 1024;
 constexpr std::size_t kWorstMarkersShown = 3;
+constexpr long long kMaxGapFrames = 100000;
 
 constexpr const char* kHelp =
     "usage: opticap solve TAKE.c3d --skeleton NAME|FILE --out TAKE.bvh [--report FILE.json]\n"
     "                     [--subject SUBJECT.toml | --calibrate-frames A:B [--save-subject SUBJECT.toml]]\n"
-    "                     [--height M] [--threads N] [--euler ORDER] [--units m|cm|mm|in|NUMBER]\n"
-    "                     [--up y|z]\n"
+    "                     [--fill-gaps N] [--filter-hz F] [--height M] [--threads N]\n"
+    "                     [--euler ORDER] [--units m|cm|mm|in|NUMBER] [--up y|z]\n"
     "\n"
     "Solves a labelled take (`opticap reconstruct ... --markerset NAME`) into the\n"
     "joint rotations of a skeleton: per-frame inverse kinematics of the template's\n"
@@ -69,6 +75,12 @@ constexpr const char* kHelp =
     "  --save-subject FILE     write that calibration as a subject file\n"
     "  --subject FILE          solve with a subject file saved before (a body\n"
     "                          template calibrated from --skeleton)\n"
+    "  --fill-gaps N           first fill gaps of up to N frames in each marker's\n"
+    "                          trajectory, from its segment's markers or a spline\n"
+    "                          (default 0: none; reconstruct fills them already)\n"
+    "  --filter-hz F           then low-pass the trajectories at F Hz (zero-phase\n"
+    "                          Butterworth; default 0: off). Residuals are then\n"
+    "                          measured from the filtered markers.\n"
     "  --height M              a built-in skeleton's standing height in metres\n"
     "                          (default 1.75; 1.0 to 2.3)\n"
     "  --threads N             solver threads (default 0: one per core)\n"
@@ -89,6 +101,8 @@ struct SolveCommandOptions {
   bool calibrate = false;
   std::optional<int> calibrate_first, calibrate_last;
   std::optional<fs::path> save_subject_path;
+  triangulate::GapFillOptions gap_filling;
+  triangulate::TrajectoryFilterOptions filter;
   solve::IkOptions ik;
   io::BvhWriteOptions bvh;
 
@@ -113,6 +127,17 @@ struct SolveCommandOptions {
     }
     if (options.subject_path && options.calibrate) {
       throw UsageError("solve: --subject and --calibrate-frames exclude each other");
+    }
+    options.gap_filling.max_gap_frames = 0;
+    if (const auto fill = command_line.Integer("--fill-gaps")) {
+      if (*fill < 0 || *fill > kMaxGapFrames) {
+        throw UsageError("solve: --fill-gaps must be in 0.." + std::to_string(kMaxGapFrames));
+      }
+      options.gap_filling.max_gap_frames = static_cast<int>(*fill);
+    }
+    if (const auto hz = command_line.Number("--filter-hz")) {
+      if (*hz < 0.0) throw UsageError("solve: --filter-hz must be 0 (off) or a positive frequency");
+      options.filter.cutoff_hz = *hz;  // checked against the take's rate once it is read
     }
     if (const auto height = command_line.Number("--height")) {
       if (!IsBuiltIn(options.skeleton)) throw UsageError("solve: --height applies to built-in skeletons only");
@@ -232,6 +257,55 @@ Subject MakeSubject(const SolveCommandOptions& options, const core::BodyTemplate
   }
   if (options.save_subject_path) io::WriteBodyTemplateFile(calibration.subject, *options.save_subject_path);
   return {std::move(calibration.subject), std::move(calibration.report)};
+}
+
+// What was done to the take before solving it.
+struct TakePreparation {
+  std::optional<triangulate::GapFillReport> gap_filling;
+  std::optional<triangulate::TrajectoryFilterReport> filter;
+};
+
+// Fills the take's gaps (each marker from the markers the template attaches
+// to its joint, or a spline), then low-pass filters it, as the options ask.
+TakePreparation PrepareTake(const SolveCommandOptions& options, const solve::SkeletonModel& model,
+                            const solve::MarkerBinding& binding, core::MarkerTrajectories& take) {
+  TakePreparation preparation;
+  if (options.gap_filling.max_gap_frames > 0) {
+    preparation.gap_filling =
+        triangulate::FillGaps(take, solve::TrajectoriesBySegment(model, binding), options.gap_filling);
+    PrintGapFillSummary(*preparation.gap_filling, options.gap_filling.max_gap_frames);
+  }
+  if (options.filter.cutoff_hz > 0.0) {
+    try {
+      preparation.filter = triangulate::LowPassFilterTrajectories(take, options.filter);
+    } catch (const core::Error& error) {
+      throw core::FileError(options.take_path, std::string("--filter-hz: ") + error.what());
+    }
+    const triangulate::TrajectoryFilterReport& report = *preparation.filter;
+    std::printf("filtered:       at %g Hz, %lld samples in %lld runs", options.filter.cutoff_hz,
+                static_cast<long long>(report.samples_filtered), static_cast<long long>(report.runs_filtered));
+    if (report.runs_too_short > 0) {
+      std::printf("; %lld runs shorter than %d samples left as measured", static_cast<long long>(report.runs_too_short),
+                  options.filter.min_run_samples);
+    }
+    std::printf("\n");
+  }
+  return preparation;
+}
+
+// Adds "gap_filling" and "filter" to a report, where they were done.
+void AddPreparationJson(const SolveCommandOptions& options, const TakePreparation& preparation,
+                        nlohmann::ordered_json& out) {
+  if (preparation.gap_filling) {
+    out["gap_filling"] = GapFillReportJson(*preparation.gap_filling);
+    out["gap_filling"]["max_gap_frames"] = options.gap_filling.max_gap_frames;
+  }
+  if (preparation.filter) {
+    out["filter"] = {{"cutoff_hz", options.filter.cutoff_hz},
+                     {"runs_filtered", preparation.filter->runs_filtered},
+                     {"runs_too_short", preparation.filter->runs_too_short},
+                     {"samples_filtered", preparation.filter->samples_filtered}};
+  }
 }
 
 nlohmann::ordered_json CalibrationJson(const solve::SubjectCalibrationReport& report) {
@@ -392,7 +466,8 @@ void PrintSummary(const SolveCommandOptions& options, const core::BodyTemplate& 
 int RunSolve(const std::vector<std::string>& args) {
   const CommandLine command_line("solve", args,
                                  {"--skeleton", "--out", "--report", "--height", "--threads", "--euler", "--units",
-                                  "--up", "--subject", "--calibrate-frames", "--save-subject"},
+                                  "--up", "--subject", "--calibrate-frames", "--save-subject", "--fill-gaps",
+                                  "--filter-hz"},
                                  {"--help"});
   if (command_line.Has("--help")) {
     std::cout << kHelp;
@@ -403,7 +478,7 @@ int RunSolve(const std::vector<std::string>& args) {
   // Everything is loaded and bound before the long part, so a bad input
   // fails at once.
   const core::BodyTemplate body = LoadSkeleton(options);
-  const core::MarkerTrajectories take = ReadTake(options.take_path);
+  core::MarkerTrajectories take = ReadTake(options.take_path);
   const auto bind = [&](const solve::SkeletonModel& model) {
     try {
       return solve::BindMarkers(model, take);
@@ -411,7 +486,9 @@ int RunSolve(const std::vector<std::string>& args) {
       throw core::FileError(options.take_path, std::string(error.what()) + "; " + kLabelHint + options.skeleton);
     }
   };
-  bind(solve::SkeletonModel(body));  // before calibrating, so that an unlabelled take fails at once
+  // Before calibrating, so that an unlabelled take fails at once.
+  const solve::SkeletonModel template_model(body);
+  const TakePreparation preparation = PrepareTake(options, template_model, bind(template_model), take);
   const Subject subject = MakeSubject(options, body, take);
   if (subject.calibration) {
     const solve::SubjectCalibrationReport& calibration = *subject.calibration;
@@ -457,6 +534,7 @@ int RunSolve(const std::vector<std::string>& args) {
   PrintSummary(options, body, model, report, binding);
   if (options.report_path) {
     nlohmann::ordered_json json = ReportJson(report, binding, take, body.name, warnings);
+    AddPreparationJson(options, preparation, json);
     if (subject.calibration) json["calibration"] = CalibrationJson(*subject.calibration);
     io::WriteFileAtomically(*options.report_path, [&](std::ostream& stream) { stream << json.dump(2) << "\n"; });
     std::printf("report:         %s\n", options.report_path->c_str());

@@ -32,7 +32,7 @@ opticap_add_test(solve skeleton_model_test SOURCES src/skeleton_model_test.cc DE
 opticap_add_test(solve cost_gradient_test SOURCES src/cost_gradient_test.cc
                  DEPS opticap::solve opticap_solve_test_support Ceres::ceres)
 opticap_add_test(solve pose_solver_test SOURCES src/pose_solver_test.cc
-                 DEPS opticap::solve opticap_solve_test_support)
+                 DEPS opticap::solve opticap_solve_test_support opticap::triangulate)
 opticap_add_test(solve subject_calibration_test SOURCES src/subject_calibration_test.cc
                  DEPS opticap::solve opticap::synthetic)
 opticap_add_test(solve retargeting_test SOURCES src/retargeting_test.cc DEPS opticap::solve opticap::synthetic)

@@ -423,6 +423,9 @@ TEST_F(CliSolveTest, BadOptionValuesAreUsageErrors) {
       {{"--threads", "two"}, "option '--threads' needs an integer, got 'two'"},
       {{"--height", "0.5"}, "--height: body template: height_m must be between 1.0 and 2.3 m"},
       {{"--height", "tall"}, "option '--height' needs a number, got 'tall'"},
+      {{"--fill-gaps", "-1"}, "--fill-gaps must be in 0..100000"},
+      {{"--filter-hz", "-3"}, "--filter-hz must be 0 (off) or a positive frequency"},
+      {{"--filter-hz", "nan"}, "option '--filter-hz' needs a number, got 'nan'"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(::testing::PrintToString(c.args));
@@ -433,6 +436,46 @@ TEST_F(CliSolveTest, BadOptionValuesAreUsageErrors) {
                      2, {"--height applies to built-in skeletons only"}, bvh);
   ExpectOneLineError(RunOpticap({"solve", TakePath().string(), "--out", bvh.string()}), 2,
                      {"--skeleton NAME|FILE and --out TAKE.bvh are required"}, bvh);
+}
+
+// A cut-off the take's rate cannot carry fails once the take is read,
+// naming it.
+TEST_F(CliSolveTest, FilterAboveWhatTheTakesRateAllowsIsAnErrorNamingTheTake) {
+  const fs::path bvh = *folder_ / "never.bvh";
+  ExpectOneLineError(Solve(TakePath(), {"--filter-hz", "55"}, bvh), 1,
+                     {TakePath().string(), "--filter-hz", "55", "too high for a take at 120"}, bvh);
+}
+
+// --fill-gaps fills a marker's gap from its segment's markers, --filter-hz
+// low-passes every trajectory; both are counted on stdout and in the report.
+TEST_F(CliSolveTest, GapsAreFilledAndTheTakeFilteredWhenAsked) {
+  core::MarkerTrajectories take = *markers_;
+  const int marker = take.FindMarker("LFWT");
+  ASSERT_GE(marker, 0);
+  for (int frame = 30; frame < 33; ++frame) take.At(frame, marker).state = core::SampleState::kMissing;
+  const fs::path c3d = *folder_ / "gap.c3d";
+  const fs::path bvh = *folder_ / "gap.bvh";
+  const fs::path report_path = *folder_ / "gap.json";
+  WriteTake(take, c3d);
+  const CommandResult result =
+      Solve(c3d, {"--fill-gaps", "10", "--filter-hz", "12", "--report", report_path.string()}, bvh);
+  ASSERT_EQ(result.exit_status, 0) << result.err;
+  EXPECT_TRUE(Holds(result.out, "gaps filled:    1 of 1 (1 rigid, 0 spline; 3 samples)")) << result.out;
+  EXPECT_TRUE(Holds(result.out, "filtered:       at 12 Hz, " + std::to_string(kFrames * take.MarkerCount()) +
+                                    " samples in " + std::to_string(take.MarkerCount()) + " runs"))
+      << result.out;
+
+  const nlohmann::json report = ReadJson(report_path);
+  EXPECT_EQ(report["gap_filling"]["samples_filled"], 3);
+  EXPECT_EQ(report["gap_filling"]["max_gap_frames"], 10);
+  EXPECT_EQ(report["filter"]["cutoff_hz"], 12.0);
+  EXPECT_EQ(report["filter"]["runs_filtered"], take.MarkerCount());
+  for (const nlohmann::json& entry : report["per_marker"]) EXPECT_EQ(entry["samples"], kFrames) << entry;
+  // The filter takes a little of the motion's quickest parts (the feet).
+  const TrackDifference difference = Difference(TruthTrack(), JointTrackOfBvh(bvh, {0.01, io::BvhUpAxis::kY}), {"Neck1"});
+  EXPECT_LT(difference.max_m, 0.004) << "worst joint " << difference.worst_joint;
+  std::printf("filled and filtered at 12 Hz, against the truth: max error %.2f mm (%s)\n", difference.max_m * 1000.0,
+              difference.worst_joint.c_str());
 }
 
 // A taller built-in subject than the take's: still solved, with the larger

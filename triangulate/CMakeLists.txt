@@ -12,6 +12,7 @@ opticap_add_library(triangulate
     src/min_cost_assignment.cc
     src/tracker.cc
     src/gap_filling.cc
+    src/trajectory_filter.cc
     # labelling
     src/labelling_template.cc
     src/template_geometry.cc
@@ -46,6 +47,7 @@ opticap_add_test(triangulate brute_force_reconstruct_test SOURCES src/brute_forc
 opticap_add_test(triangulate min_cost_assignment_test SOURCES src/min_cost_assignment_test.cc DEPS opticap::triangulate)
 opticap_add_test(triangulate tracker_test SOURCES src/tracker_test.cc DEPS opticap::triangulate)
 opticap_add_test(triangulate gap_filling_test SOURCES src/gap_filling_test.cc DEPS opticap::triangulate)
+opticap_add_test(triangulate trajectory_filter_test SOURCES src/trajectory_filter_test.cc DEPS opticap::triangulate)
 opticap_add_test(triangulate segment_placement_test SOURCES src/segment_placement_test.cc DEPS opticap::triangulate)
 opticap_add_test(triangulate take_reconstruction_test SOURCES src/take_reconstruction_test.cc
                  DEPS opticap::triangulate opticap_triangulate_test_support)

@@ -68,4 +68,14 @@ void FrameMarkersOf(const core::MarkerTrajectories& take, const MarkerBinding& b
   }
 }
 
+std::vector<std::vector<int>> TrajectoriesBySegment(const SkeletonModel& model, const MarkerBinding& binding) {
+  std::vector<std::vector<int>> segments(static_cast<std::size_t>(model.JointCount()));
+  for (int marker = 0; marker < model.MarkerCount(); ++marker) {
+    const int trajectory = binding.trajectory_of_marker[static_cast<std::size_t>(marker)];
+    if (trajectory >= 0) segments[static_cast<std::size_t>(model.marker(marker).joint)].push_back(trajectory);
+  }
+  std::erase_if(segments, [](const std::vector<int>& segment) { return segment.size() < 2; });
+  return segments;
+}
+
 }  // namespace opticap::solve

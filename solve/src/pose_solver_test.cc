@@ -12,6 +12,8 @@
 #include "opticap/core/error.h"
 #include "opticap/solve/marker_binding.h"
 #include "opticap/solve/take_solver.h"
+#include "opticap/triangulate/gap_filling.h"
+#include "opticap/triangulate/trajectory_filter.h"
 #include "solve_test_support.h"
 
 namespace opticap::solve {
@@ -90,11 +92,25 @@ TEST(TakeSolverTest, PerfectMarkersGiveTheTrueMotion) {
   EXPECT_EQ(report.markers.front().samples, 240);
 }
 
+// The take as motion-capture software prepares it for the solve: gaps
+// filled from the markers of the same segment, trajectories low-pass
+// filtered (zero-phase) at `cutoff_hz`.
+void FillAndFilter(const SkeletonModel& model, double cutoff_hz, core::MarkerTrajectories& take) {
+  triangulate::GapFillOptions gap_filling;
+  gap_filling.max_gap_frames = 10;
+  triangulate::FillGaps(take, TrajectoriesBySegment(model, BindMarkers(model, take)), gap_filling);
+  triangulate::TrajectoryFilterOptions filter;
+  filter.cutoff_hz = cutoff_hz;
+  triangulate::LowPassFilterTrajectories(take, filter);
+}
+
+constexpr double kFilterHz = 12.0;
+
 TEST(TakeSolverTest, NoisyAndMissingMarkersStayWithinTheGoal) {
-  const SolvedWalk walk = SolveWalk({synthetic::MotionKind::kWalk, 240, 0.001, 0.05, 3});
+  SolvedWalk walk = SolveWalk({synthetic::MotionKind::kWalk, 240, 0.001, 0.05, 3});
   const core::Skeleton& skeleton = walk.take.subject.skeleton;
-  const MotionErrors errors =
-      CompareMotions(skeleton, walk.take.truth, walk.solution.motion, DeterminedJointsOfCmuSkeleton(skeleton));
+  const ComparedJoints compared = DeterminedJointsOfCmuSkeleton(skeleton);
+  const MotionErrors errors = CompareMotions(skeleton, walk.take.truth, walk.solution.motion, compared);
   PrintErrors("walk, 1 mm noise, 5 % missing", skeleton, errors);
   // The goal holds as an RMS over joints and frames. Single frames of the
   // joints one marker turns (toes, hands, clavicles) go further: 1 mm of
@@ -104,6 +120,34 @@ TEST(TakeSolverTest, NoisyAndMissingMarkersStayWithinTheGoal) {
   EXPECT_LT(errors.rms_world_angle_rad, 3.0 * kDeg);
   std::printf("marker residual RMS %.3f mm, max %.3f mm\n", walk.solution.report.rms_m * 1e3,
               walk.solution.report.max_m * 1e3);
+
+  // Filled and filtered first, the errors about halve.
+  const SkeletonModel model(walk.take.subject);
+  FillAndFilter(model, kFilterHz, walk.take.markers);
+  const TakeSolution filtered = SolveTake(model, walk.take.markers, {});
+  const MotionErrors filtered_errors = CompareMotions(skeleton, walk.take.truth, filtered.motion, compared);
+  PrintErrors("the same, gaps filled and filtered at 12 Hz", skeleton, filtered_errors);
+  EXPECT_EQ(filtered.report.frames_interpolated, 0);
+  EXPECT_LT(filtered_errors.rms_position_m, 0.6 * errors.rms_position_m);
+  EXPECT_LT(filtered_errors.rms_local_angle_rad, 0.6 * errors.rms_local_angle_rad);
+  EXPECT_LT(filtered_errors.max_position_m, 0.75 * errors.max_position_m);
+  EXPECT_LT(filtered_errors.max_local_angle_rad, 0.75 * errors.max_local_angle_rad);
+}
+
+TEST(TakeSolverTest, FilteringPerfectMarkersCostsTheMotionLittle) {
+  SyntheticTake take = MakeSyntheticTake(core::BuiltInBodyTemplate("cmu41"), {synthetic::MotionKind::kWalk, 240});
+  const SkeletonModel model(take.subject);
+  FillAndFilter(model, kFilterHz, take.markers);
+  const TakeSolution solution = SolveTake(model, take.markers, {});
+  const core::Skeleton& skeleton = take.subject.skeleton;
+  const MotionErrors errors =
+      CompareMotions(skeleton, take.truth, solution.motion, DeterminedJointsOfCmuSkeleton(skeleton));
+  PrintErrors("walk, perfect markers filtered at 12 Hz", skeleton, errors);
+  // What the filter takes from the motion itself: the quick swing of the
+  // foot at heel strike and toe off.
+  EXPECT_LT(errors.max_position_m, 3e-3);
+  EXPECT_LT(errors.max_local_angle_rad, 1.5 * kDeg);
+  EXPECT_LT(errors.rms_position_m, 0.5e-3);
 }
 
 TEST(TakeSolverTest, ASwappedPairOfMarkersHardlyMovesTheJoints) {

@@ -31,4 +31,10 @@ MarkerBinding BindMarkers(const SkeletonModel& model, const core::MarkerTrajecto
 void FrameMarkersOf(const core::MarkerTrajectories& take, const MarkerBinding& binding, int frame,
                     FrameMarkers& markers);
 
+// The take's trajectories grouped by the joint the model attaches their
+// markers to: the markers of one segment, which move rigidly together (the
+// rigid groups of triangulate::FillGaps). Joints with fewer than two bound
+// markers give no group.
+std::vector<std::vector<int>> TrajectoriesBySegment(const SkeletonModel& model, const MarkerBinding& binding);
+
 }  // namespace opticap::solve
