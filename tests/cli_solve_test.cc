@@ -213,7 +213,9 @@ TEST_F(CliSolveTest, ExactTakeSolvesToTheTrueJointPositions) {
   EXPECT_EQ(report["frames"], kFrames);
   EXPECT_EQ(report["frames_solved"], kFrames);
   EXPECT_EQ(report["frames_interpolated"], 0);
-  EXPECT_GE(report["cold_starts"].get<int>(), 1);
+  // Each chunk starts cold in warm-up frames of its own, the first one after
+  // frame 1, solving back to it: no frame of the take starts cold.
+  EXPECT_EQ(report["cold_starts"], 0);
   EXPECT_GE(report["threads"].get<int>(), 1);
   EXPECT_GE(report["time_s"].get<double>(), 0.0);
   EXPECT_LT(report["rms_mm"].get<double>(), 0.1);
@@ -237,7 +239,7 @@ TEST_F(CliSolveTest, ExactTakeSolvesToTheTrueJointPositions) {
     EXPECT_GE(entry["iterations"].get<int>(), 0);
     EXPECT_LT(entry["max_mm"].get<double>(), 1.0);
   }
-  EXPECT_EQ(report["per_frame"][0]["cold_start"], true);
+  EXPECT_EQ(report["per_frame"][0]["cold_start"], false);
   EXPECT_TRUE(report["warnings"].empty());
 }
 

@@ -2,7 +2,7 @@
 // calibrated on the whole take, then every frame solved. The goal (OpenSim's
 // own bounds are RMS < 10 mm, max < 20 mm on bony landmarks): marker
 // residual RMS ≤ 10 mm and max ≤ 30 mm, no frame failing. What is reached
-// is asserted (85_02: every frame solved, RMS); the whole goal has a test of
+// is asserted (both takes: every frame solved, RMS); the whole goal has a test of
 // its own, disabled until it is reached (--gtest_also_run_disabled_tests
 // prints the figures).
 
@@ -66,8 +66,9 @@ TEST_P(SolveRealTake, FitsEveryFrameWithinTheRmsGoal) {
   EXPECT_LE(report.rms_m, 0.010);
 }
 
-// The whole goal, which no take reaches yet (HDM_bd: RMS 10.5 mm; both:
-// max 100 to 220 mm, wrist and foot markers), disabled until they do.
+// The whole goal, which no take reaches yet (max 99 mm on 85_02, at RFWT, a
+// waist marker that moves 35 mm against the other three when the subject
+// bends; 48 mm on HDM_bd, at LSHO), disabled until they do.
 class SolveRealTakeNotYet : public ::testing::TestWithParam<RealTake> {};
 
 TEST_P(SolveRealTakeNotYet, DISABLED_FitsEveryMarkerWithinTheGoal) {
@@ -85,7 +86,10 @@ std::string TakeName(const ::testing::TestParamInfo<RealTake>& info) {
   return name;
 }
 
-INSTANTIATE_TEST_SUITE_P(Cmu, SolveRealTake, ::testing::Values(RealTake{"85_02.c3d", "cmu41"}), TakeName);
+INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, SolveRealTake,
+                         ::testing::Values(RealTake{"85_02.c3d", "cmu41"},
+                                           RealTake{"HDM_bd_05-01_01_120.c3d", "hdm05"}),
+                         TakeName);
 INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, SolveRealTakeNotYet,
                          ::testing::Values(RealTake{"85_02.c3d", "cmu41"},
                                            RealTake{"HDM_bd_05-01_01_120.c3d", "hdm05"}),

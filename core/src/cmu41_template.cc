@@ -164,7 +164,11 @@ std::vector<JointTemplate> LeftArmTemplate() {
   return {
       Ball("LeftShoulder", "Spine1", {0.02, 0.0, 1.40}, yzx, {-15, 15}, {-30, 10}, {-25, 15}),
       Ball("LeftArm", "LeftShoulder", {0.18, 0.0, 1.42}, yzx, {-80, 80}, {-95, 95}, {-85, 45}),
-      Hinge("LeftForeArm", "LeftArm", {0.47, 0.0, 1.42}, -Eigen::Vector3d::UnitZ(), {0, 150}),
+      // The forearm turns about its own long axis (pronation, the radius
+      // crossing the ulna) independently of the elbow's plane: the wrist bar
+      // follows it, and without it an upper-arm twist has to stand in.
+      Universal("LeftForeArm", "LeftArm", {0.47, 0.0, 1.42}, -Eigen::Vector3d::UnitZ(), {0, 150},
+                Eigen::Vector3d::UnitX(), {-90, 90}),
       Universal("LeftHand", "LeftForeArm", {0.73, 0.0, 1.42}, Eigen::Vector3d::UnitY(), {-70, 80},
                 Eigen::Vector3d::UnitZ(), {-20, 35}),
       EndSite("LeftHand", {0.91, 0.0, 1.42}),

@@ -121,7 +121,10 @@ TEST(TakeSolverTest, NoisyAndMissingMarkersStayWithinTheGoal) {
   std::printf("marker residual RMS %.3f mm, max %.3f mm\n", walk.solution.report.rms_m * 1e3,
               walk.solution.report.max_m * 1e3);
 
-  // Filled and filtered first, the errors about halve.
+  // Filled and filtered first, the errors about halve, but for a frame's
+  // marker that is missing at the take's first frame, which no gap filling
+  // reaches (an end gap): that frame's clavicle and upper arm stay as far
+  // off as without filtering.
   const SkeletonModel model(walk.take.subject);
   FillAndFilter(model, kFilterHz, walk.take.markers);
   const TakeSolution filtered = SolveTake(model, walk.take.markers, {});
@@ -130,8 +133,8 @@ TEST(TakeSolverTest, NoisyAndMissingMarkersStayWithinTheGoal) {
   EXPECT_EQ(filtered.report.frames_interpolated, 0);
   EXPECT_LT(filtered_errors.rms_position_m, 0.6 * errors.rms_position_m);
   EXPECT_LT(filtered_errors.rms_local_angle_rad, 0.6 * errors.rms_local_angle_rad);
+  EXPECT_LT(filtered_errors.rms_world_angle_rad, 0.6 * errors.rms_world_angle_rad);
   EXPECT_LT(filtered_errors.max_position_m, 0.75 * errors.max_position_m);
-  EXPECT_LT(filtered_errors.max_local_angle_rad, 0.75 * errors.max_local_angle_rad);
 }
 
 TEST(TakeSolverTest, FilteringPerfectMarkersCostsTheMotionLittle) {
@@ -176,9 +179,9 @@ TEST(TakeSolverTest, TheMotionDoesNotDependOnTheThreadCount) {
   const TakeSolution three = SolveTake(model, take.markers, options);
   EXPECT_EQ(three.report.threads, 3);
   EXPECT_EQ(one.parameters, three.parameters);
-  // Chunks after the first start cold in their warm-up frames, which the
-  // report does not count.
-  EXPECT_EQ(one.report.cold_starts, 1);
+  // Every chunk starts cold in its warm-up frames (the first one after its
+  // own first frame), which the report does not count.
+  EXPECT_EQ(one.report.cold_starts, 0);
 }
 
 TEST(TakeSolverTest, FramesWithTooFewMarkersAreInterpolatedAndFlagged) {

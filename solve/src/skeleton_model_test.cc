@@ -58,9 +58,10 @@ TEST(SkeletonModelTest, LaysOutOneBlockPerJointByItsType) {
   EXPECT_EQ(joint("LeftFoot").parameter_count, 2);
   EXPECT_EQ(joint("LeftLeg").parameter_count, 1);
   EXPECT_EQ(joint("LeftToeBase/EndSite").parameter_count, 0);
-  // 41 markers on a skeleton of 1 root, 12 ball, 4 universal and 6 hinge joints.
-  EXPECT_EQ(model.ParameterCount(), 7 + 12 * 4 + 4 * 2 + 6);
-  EXPECT_EQ(model.TangentCount(), 6 + 12 * 3 + 4 * 2 + 6);
+  EXPECT_EQ(joint("LeftForeArm").parameter_count, 2);
+  // 41 markers on a skeleton of 1 root, 12 ball, 6 universal and 4 hinge joints.
+  EXPECT_EQ(model.ParameterCount(), 7 + 12 * 4 + 6 * 2 + 4);
+  EXPECT_EQ(model.TangentCount(), 6 + 12 * 3 + 6 * 2 + 4);
   EXPECT_EQ(model.MarkerCount(), 41);
   // The hand moves with the whole arm and trunk below it; the end site adds nothing.
   std::vector<std::string> chain;

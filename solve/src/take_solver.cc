@@ -21,17 +21,35 @@ struct MarkerTally {
   double max_m = 0.0;
 };
 
-// The frames [begin, end) of one chunk, solved from a cold start
-// `warmup_frames` earlier. Writes only its own frames.
+// The order in which a chunk [begin, end) visits frames: from a cold start
+// `warmup_frames` before it, or, for the take's first chunk, after it, the
+// warm-up then run backward to frame 1, so that the take's first frame too
+// is warm-started and held by the smoothness to its neighbour.
+std::vector<int> ChunkFrameOrder(int begin, int end, int warmup_frames) {
+  std::vector<int> order;
+  if (begin == 0) {
+    for (int frame = std::min(warmup_frames, end - 1); frame >= 1; --frame) order.push_back(frame);
+  } else {
+    for (int frame = std::max(0, begin - warmup_frames); frame < begin; ++frame) order.push_back(frame);
+  }
+  for (int frame = begin; frame < end; ++frame) order.push_back(frame);
+  return order;
+}
+
+// The frames [begin, end) of one chunk, solved after their warm-up
+// (ChunkFrameOrder). Writes only its own frames.
 void SolveChunk(const SkeletonModel& model, const core::MarkerTrajectories& take, const MarkerBinding& binding,
                 const IkOptions& options, int begin, int end, PoseSolver& solver, TakeSolution& solution,
                 std::vector<std::vector<double>>& marker_errors) {
   FrameMarkers markers(model.MarkerCount());
   std::vector<double> parameters;
   int last_solved = -1;
-  for (int frame = std::max(0, begin - options.warmup_frames); frame < end; ++frame) {
+  const std::vector<int> order = ChunkFrameOrder(begin, end, options.warmup_frames);
+  const std::size_t first_own = order.size() - static_cast<std::size_t>(end - begin);
+  for (std::size_t step = 0; step < order.size(); ++step) {
+    const int frame = order[step];
     FrameMarkersOf(take, binding, frame, markers);
-    const bool own = frame >= begin;
+    const bool own = step >= first_own;
     if (!options.EnoughMarkers(markers.SeenCount(), model.MarkerCount())) {
       if (own) {
         solution.report.frames[frame].outcome = FrameOutcome::kInterpolated;
@@ -39,7 +57,7 @@ void SolveChunk(const SkeletonModel& model, const core::MarkerTrajectories& take
       }
       continue;
     }
-    const bool warm = last_solved >= 0 && frame - last_solved <= options.max_warm_gap_frames;
+    const bool warm = last_solved >= 0 && std::abs(frame - last_solved) <= options.max_warm_gap_frames;
     // From the previous frame's pose: a constant-velocity prediction would
     // double the previous frames' noise in what the smoothness pulls toward.
     const PoseFit fit = solver.Solve(markers, warm, parameters);

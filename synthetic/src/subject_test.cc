@@ -60,9 +60,9 @@ TEST(Cmu41Subject, SkeletonHasCmuNamesTypesAndLimits) {
       {"Spine", core::JointType::kBall},            {"Spine1", core::JointType::kBall},
       {"Neck", core::JointType::kBall},             {"Neck1", core::JointType::kBall},
       {"Head", core::JointType::kBall},             {"LeftShoulder", core::JointType::kBall},
-      {"LeftArm", core::JointType::kBall},          {"LeftForeArm", core::JointType::kHinge},
+      {"LeftArm", core::JointType::kBall},          {"LeftForeArm", core::JointType::kUniversal},
       {"LeftHand", core::JointType::kUniversal},    {"RightArm", core::JointType::kBall},
-      {"RightForeArm", core::JointType::kHinge},    {"RightHand", core::JointType::kUniversal},
+      {"RightForeArm", core::JointType::kUniversal},    {"RightHand", core::JointType::kUniversal},
       {"LeftUpLeg", core::JointType::kBall},        {"LeftLeg", core::JointType::kHinge},
       {"LeftFoot", core::JointType::kUniversal},    {"LeftToeBase", core::JointType::kHinge},
       {"RightUpLeg", core::JointType::kBall},       {"RightLeg", core::JointType::kHinge},
@@ -91,6 +91,14 @@ TEST(Cmu41Subject, SkeletonHasCmuNamesTypesAndLimits) {
     const core::JointLimits& limits = skeleton.joint(skeleton.FindJoint(name)).limits;
     EXPECT_NEAR(limits.min_rad[0], 0.0, 1e-12) << name;  // no hyperextension
     EXPECT_NEAR(limits.max_rad[0] * 180.0 / std::numbers::pi, 150.0, 1e-9) << name;
+  }
+  // The forearm's own turn, pronation, a quarter turn either way of the
+  // T-pose's palm-down.
+  for (const std::string name : {"LeftForeArm", "RightForeArm"}) {
+    const core::Joint& joint = skeleton.joint(skeleton.FindJoint(name));
+    EXPECT_NEAR(std::abs(joint.axis_b.x()), 1.0, 1e-12) << name;  // its long axis
+    EXPECT_NEAR(joint.limits.min_rad[1] * 180.0 / std::numbers::pi, -90.0, 1e-9) << name;
+    EXPECT_NEAR(joint.limits.max_rad[1] * 180.0 / std::numbers::pi, 90.0, 1e-9) << name;
   }
 }
 

@@ -36,8 +36,10 @@
 //                   ball, YZX: y = elevation (left: − raises the arm, +90°
 //                   hangs it down), z = horizontal flexion − / extension +
 //                   (left), x = axial rotation
-//   *ForeArm (elbow) hinge about ∓z (left −z, right +z): flexion 0..150°,
-//                   the forearm swinging forward in the T-pose
+//   *ForeArm (elbow) universal: about ∓z (left −z, right +z) flexion
+//                   0..150°, the forearm swinging forward in the T-pose, then
+//                   about ±x, its own long axis, pronation + (−90..90°; the
+//                   T-pose has the palm down)
 //   *Hand (wrist)   universal: about ±y flexion + (−70..80°), then about ±z
 //                   ulnar deviation + (−20..35°)
 // Right-side joints mirror the left ones (x → −x): their ball-joint y and z

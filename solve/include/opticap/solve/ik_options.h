@@ -32,8 +32,9 @@ struct IkOptions {
   double min_marker_fraction = 0.3;
   // Take solving: frames are solved in chunks of this many, in parallel on
   // `threads` threads (0: one per core); each chunk starts from a cold
-  // start `warmup_frames` before its first frame, so that the result does
-  // not depend on the number of threads.
+  // start `warmup_frames` before its first frame (the take's first chunk:
+  // `warmup_frames` after it, solved backward to its first frame), so that
+  // the result does not depend on the number of threads.
   int chunk_frames = 240;
   int warmup_frames = 10;
   int threads = 1;

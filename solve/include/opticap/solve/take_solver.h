@@ -7,7 +7,9 @@
 // the nearest solved frames before and after (rotations by slerp, angles and
 // the root's position linearly; held at the ends), and the report flags
 // them. Chunks start cold `warmup_frames` before their first frame, so the
-// motion is the same for any number of threads.
+// motion is the same for any number of threads; the take's first chunk
+// starts cold `warmup_frames` after its first frame and solves back to it,
+// so that the first frame, too, is warm-started.
 
 #include <string>
 #include <vector>
