@@ -25,12 +25,38 @@ namespace {
 struct RealTake {
   const char* file;
   const char* skeleton;
+  // A frame where a cold start falls into a wrong basin, where a chunk's
+  // warm-up is made to start (0: none asserted).
+  int cold_trap_frame = 0;
 };
 
 void PrintTo(const RealTake& take, std::ostream* out) { *out << take.file << " (" << take.skeleton << ")"; }
 
+struct SolvedTake {
+  solve::TakeSolveReport report;
+  // The same subject, solved again in chunks whose second one's warm-up
+  // starts at real.cold_trap_frame (when given).
+  solve::TakeSolveReport trapped_report;
+};
+
+// Prints a solve's figures and its worst markers.
+void PrintReport(const char* what, const solve::TakeSolveReport& report) {
+  std::vector<solve::MarkerSolveReport> markers = report.markers;
+  std::sort(markers.begin(), markers.end(), [](const auto& a, const auto& b) { return a.max_m > b.max_m; });
+  int not_converged = 0;
+  for (const solve::FrameSolveReport& frame : report.frames) not_converged += frame.converged ? 0 : 1;
+  std::printf("%s: %zu frames, %d solved, %d interpolated, %d stopped by the iteration limit; marker residual RMS "
+              "%.2f mm, max %.2f mm; %.2f s\n",
+              what, report.frames.size(), report.frames_solved, report.frames_interpolated, not_converged,
+              report.rms_m * 1e3, report.max_m * 1e3, report.seconds);
+  for (std::size_t i = 0; i < 5 && i < markers.size(); ++i) {
+    std::printf("  %-6s RMS %.2f mm, max %.2f mm\n", markers[i].name.c_str(), markers[i].rms_m * 1e3,
+                markers[i].max_m * 1e3);
+  }
+}
+
 // The take solved with its subject calibrated on all of it, the figures printed.
-solve::TakeSolveReport SolveWithCalibration(const RealTake& real) {
+SolvedTake SolveWithCalibration(const RealTake& real) {
   const core::MarkerTrajectories take = io::TrajectoriesFromC3d(io::ReadC3d(SharedDataDir() / "c3d" / real.file));
   const solve::SubjectCalibration calibration =
       solve::CalibrateSubject(core::BuiltInBodyTemplate(real.skeleton), take, 0, take.FrameCount() - 1, {});
@@ -38,21 +64,19 @@ solve::TakeSolveReport SolveWithCalibration(const RealTake& real) {
   std::printf("%s: calibrated on all %d frames (%d used): scale %.3f, residual RMS %.2f -> %.2f mm, %.1f s\n",
               real.file, take.FrameCount(), calibration_report.frames_used, calibration_report.scale,
               calibration_report.rms_before_m * 1e3, calibration_report.rms_after_m * 1e3, calibration_report.seconds);
-  const solve::TakeSolution solution = solve::SolveTake(solve::SkeletonModel(calibration.subject), take, {});
-  const solve::TakeSolveReport& report = solution.report;
-  std::vector<solve::MarkerSolveReport> markers = report.markers;
-  std::sort(markers.begin(), markers.end(), [](const auto& a, const auto& b) { return a.max_m > b.max_m; });
-  int not_converged = 0;
-  for (const solve::FrameSolveReport& frame : report.frames) not_converged += frame.converged ? 0 : 1;
-  std::printf("%s: %d frames, %d solved, %d interpolated, %d stopped by the iteration limit; marker residual RMS "
-              "%.2f mm, max %.2f mm; %.2f s\n",
-              real.file, take.FrameCount(), report.frames_solved, report.frames_interpolated, not_converged,
-              report.rms_m * 1e3, report.max_m * 1e3, report.seconds);
-  for (std::size_t i = 0; i < 5 && i < markers.size(); ++i) {
-    std::printf("  %-6s RMS %.2f mm, max %.2f mm\n", markers[i].name.c_str(), markers[i].rms_m * 1e3,
-                markers[i].max_m * 1e3);
+  const solve::SkeletonModel model(calibration.subject);
+  SolvedTake solved;
+  solved.report = solve::SolveTake(model, take, {}).report;
+  PrintReport(real.file, solved.report);
+  if (real.cold_trap_frame > 0) {
+    solve::IkOptions trapped;
+    trapped.chunk_frames = real.cold_trap_frame + trapped.warmup_frames;
+    solved.trapped_report = solve::SolveTake(model, take, trapped).report;
+    PrintReport((std::string(real.file) + ", a chunk's cold start at frame " + std::to_string(real.cold_trap_frame))
+                    .c_str(),
+                solved.trapped_report);
   }
-  return report;
+  return solved;
 }
 
 // Takes that reach the RMS goal: asserted.
@@ -60,10 +84,18 @@ class SolveRealTake : public ::testing::TestWithParam<RealTake> {};
 
 TEST_P(SolveRealTake, FitsEveryFrameWithinTheRmsGoal) {
   OPTICAP_SKIP_WITHOUT_SHARED_DATA("c3d");
-  const solve::TakeSolveReport report = SolveWithCalibration(GetParam());
+  const SolvedTake solved = SolveWithCalibration(GetParam());
+  const solve::TakeSolveReport& report = solved.report;
   EXPECT_EQ(report.frames_interpolated, 0);
   EXPECT_EQ(report.frames_solved, static_cast<int>(report.frames.size()));
   EXPECT_LE(report.rms_m, 0.010);
+  if (GetParam().cold_trap_frame > 0) {
+    // The warm-up starts from a nearby frame whose cold start fits instead
+    // (IkOptions::poor_cold_start_rms_m); from the trap itself the right
+    // elbow and forearm of 85_02 end up 0.3 m off for a chunk's first frames.
+    EXPECT_NEAR(solved.trapped_report.rms_m, report.rms_m, 0.0002);
+    EXPECT_LE(solved.trapped_report.max_m, report.max_m + 0.005);
+  }
 }
 
 // The whole goal, which no take reaches yet (max 99 mm on 85_02, at RFWT, a
@@ -73,7 +105,7 @@ class SolveRealTakeNotYet : public ::testing::TestWithParam<RealTake> {};
 
 TEST_P(SolveRealTakeNotYet, DISABLED_FitsEveryMarkerWithinTheGoal) {
   OPTICAP_SKIP_WITHOUT_SHARED_DATA("c3d");
-  const solve::TakeSolveReport report = SolveWithCalibration(GetParam());
+  const solve::TakeSolveReport report = SolveWithCalibration(GetParam()).report;
   EXPECT_EQ(report.frames_interpolated, 0);
   EXPECT_LE(report.rms_m, 0.010);
   EXPECT_LE(report.max_m, 0.030);
@@ -86,8 +118,12 @@ std::string TakeName(const ::testing::TestParamInfo<RealTake>& info) {
   return name;
 }
 
+// HDM_bd's frames 1645-1666 trap a cold start too, but a chunk starting
+// there (its warm-up from frame 1650) still leaves frames 1660-1667 with the
+// right forearm turned round (RWRA 153 mm), though warmed up from a frame
+// whose cold start fits: not asserted yet.
 INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, SolveRealTake,
-                         ::testing::Values(RealTake{"85_02.c3d", "cmu41"},
+                         ::testing::Values(RealTake{"85_02.c3d", "cmu41", 504},
                                            RealTake{"HDM_bd_05-01_01_120.c3d", "hdm05"}),
                          TakeName);
 INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, SolveRealTakeNotYet,

@@ -42,6 +42,8 @@ void IkOptions::Check() const {
   CheckAtLeast(chunk_frames, 1, "chunk_frames");
   CheckAtLeast(warmup_frames, 0, "warmup_frames");
   CheckAtLeast(threads, 0, "threads");
+  CheckPositive(poor_cold_start_rms_m, "poor_cold_start_rms_m");
+  CheckAtLeast(cold_start_search_frames, 0, "cold_start_search_frames");
   CheckAtLeast(max_warm_gap_frames, 1, "max_warm_gap_frames");
 }
 

@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -241,6 +243,35 @@ TEST(TakeSolverTest, BadInputIsAClearError) {
   }
   const TakeSolution solution = SolveTake(model, partial, {});
   EXPECT_EQ(solution.report.missing_markers, (std::vector<std::string>{"RWRB", "RFIN"}));
+}
+
+// Each option out of range is an error naming it.
+TEST(IkOptionsTest, OptionsOutOfRangeAreErrorsNamingThem) {
+  struct Case {
+    std::function<void(IkOptions&)> spoil;
+    const char* name;
+  };
+  const std::vector<Case> cases = {
+      {[](IkOptions& o) { o.loss_scale_m = 0.0; }, "loss_scale_m"},
+      {[](IkOptions& o) { o.smoothness_m_per_rad = -1.0; }, "smoothness_m_per_rad"},
+      {[](IkOptions& o) { o.limit_m_per_rad = std::numeric_limits<double>::quiet_NaN(); }, "limit_m_per_rad"},
+      {[](IkOptions& o) { o.chunk_frames = 0; }, "chunk_frames"},
+      {[](IkOptions& o) { o.warmup_frames = -1; }, "warmup_frames"},
+      {[](IkOptions& o) { o.poor_cold_start_rms_m = 0.0; }, "poor_cold_start_rms_m"},
+      {[](IkOptions& o) { o.cold_start_search_frames = -1; }, "cold_start_search_frames"},
+      {[](IkOptions& o) { o.min_marker_fraction = 1.5; }, "min_marker_fraction"},
+  };
+  EXPECT_NO_THROW(IkOptions{}.Check());
+  for (const Case& c : cases) {
+    IkOptions options;
+    c.spoil(options);
+    try {
+      options.Check();
+      ADD_FAILURE() << c.name << " was accepted";
+    } catch (const core::Error& error) {
+      EXPECT_NE(std::string(error.what()).find(c.name), std::string::npos) << error.what();
+    }
+  }
 }
 
 }  // namespace

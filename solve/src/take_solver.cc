@@ -21,16 +21,48 @@ struct MarkerTally {
   double max_m = 0.0;
 };
 
-// The order in which a chunk [begin, end) visits frames: from a cold start
-// `warmup_frames` before it, or, for the take's first chunk, after it, the
-// warm-up then run backward to frame 1, so that the take's first frame too
-// is warm-started and held by the smoothness to its neighbour.
-std::vector<int> ChunkFrameOrder(int begin, int end, int warmup_frames) {
+// A cold start of a chunk's warm-up: its frame and pose.
+struct ColdStart {
+  int frame = -1;  // -1: no frame searched had enough markers
+  PoseFit fit;
+  std::vector<double> parameters;
+};
+
+// The cold start a chunk's warm-up begins from: at `first`, or, when that
+// fit is poor (IkOptions::poor_cold_start_rms_m), at the nearest frame
+// stepping by `step` (up to cold_start_search_frames further, within the
+// take) whose fit is not, else the best fitting frame searched. Frames
+// with too few markers are passed over.
+ColdStart FindColdStart(const SkeletonModel& model, const core::MarkerTrajectories& take,
+                        const MarkerBinding& binding, const IkOptions& options, int first, int step,
+                        PoseSolver& solver, FrameMarkers& markers) {
+  ColdStart best;
+  ColdStart candidate;
+  for (int searched = 0; searched <= options.cold_start_search_frames; ++searched) {
+    const int frame = first + step * searched;
+    if (frame < 0 || frame >= take.FrameCount()) break;
+    FrameMarkersOf(take, binding, frame, markers);
+    if (!options.EnoughMarkers(markers.SeenCount(), model.MarkerCount())) continue;
+    candidate.frame = frame;
+    candidate.fit = solver.Solve(markers, /*warm_start=*/false, candidate.parameters);
+    if (best.frame < 0 || candidate.fit.rms_m < best.fit.rms_m) std::swap(best, candidate);
+    if (best.fit.rms_m <= options.poor_cold_start_rms_m) break;
+  }
+  return best;
+}
+
+// The order in which a chunk [begin, end) visits frames after its cold
+// start: the rest of its warm-up, then its own frames. A chunk's warm-up
+// starts cold `warmup_frames` before it (or further back, FindColdStart);
+// the take's first chunk's starts after its first frame (or further on)
+// and runs backward to frame 1, so that frame 0 too is warm-started and
+// held by the smoothness to its neighbour.
+std::vector<int> ChunkFrameOrder(int begin, int end, int cold_start_frame) {
   std::vector<int> order;
   if (begin == 0) {
-    for (int frame = std::min(warmup_frames, end - 1); frame >= 1; --frame) order.push_back(frame);
+    for (int frame = cold_start_frame - 1; frame >= 1; --frame) order.push_back(frame);
   } else {
-    for (int frame = std::max(0, begin - warmup_frames); frame < begin; ++frame) order.push_back(frame);
+    for (int frame = cold_start_frame + 1; frame < begin; ++frame) order.push_back(frame);
   }
   for (int frame = begin; frame < end; ++frame) order.push_back(frame);
   return order;
@@ -42,9 +74,14 @@ void SolveChunk(const SkeletonModel& model, const core::MarkerTrajectories& take
                 const IkOptions& options, int begin, int end, PoseSolver& solver, TakeSolution& solution,
                 std::vector<std::vector<double>>& marker_errors) {
   FrameMarkers markers(model.MarkerCount());
-  std::vector<double> parameters;
-  int last_solved = -1;
-  const std::vector<int> order = ChunkFrameOrder(begin, end, options.warmup_frames);
+  const ColdStart cold =
+      begin == 0 ? FindColdStart(model, take, binding, options, std::min(options.warmup_frames, end - 1), +1, solver,
+                                 markers)
+                 : FindColdStart(model, take, binding, options, std::max(0, begin - options.warmup_frames), -1,
+                                 solver, markers);
+  std::vector<double> parameters = cold.parameters;
+  int last_solved = cold.frame;
+  const std::vector<int> order = ChunkFrameOrder(begin, end, cold.frame >= 0 ? cold.frame : begin);
   const std::size_t first_own = order.size() - static_cast<std::size_t>(end - begin);
   for (std::size_t step = 0; step < order.size(); ++step) {
     const int frame = order[step];

@@ -9,7 +9,9 @@
 // them. Chunks start cold `warmup_frames` before their first frame, so the
 // motion is the same for any number of threads; the take's first chunk
 // starts cold `warmup_frames` after its first frame and solves back to it,
-// so that the first frame, too, is warm-started.
+// so that the first frame, too, is warm-started. A warm-up whose cold start
+// fits poorly (IkOptions::poor_cold_start_rms_m) starts from a nearby frame
+// whose cold start fits.
 
 #include <string>
 #include <vector>
