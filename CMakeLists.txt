@@ -13,6 +13,13 @@ option(OPTICAP_BUILD_TESTS "Build the test suite" ON)
 option(OPTICAP_BUILD_BENCH "Build the benchmarks" ON)
 option(OPTICAP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(OPTICAP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+# The libraries and `opticap` compile their sources in batches (unity build,
+# opticap_unity_build in cmake/OpticapHelpers.cmake), which about halves
+# their compile time in a clean build such as CI's. On by default so that a
+# name clash between two sources of a batch shows in every build, not first
+# in CI. OFF compiles each source alone: quicker rebuilds after editing one
+# file, and a check that each source includes what it uses.
+option(OPTICAP_UNITY_BUILD "Compile the libraries' sources in batches" ON)
 
 add_compile_options(-Wall -Wextra)
 if(OPTICAP_SANITIZE)

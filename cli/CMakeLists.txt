@@ -26,6 +26,7 @@ target_link_libraries(opticap PRIVATE opticap::io opticap::synthetic opticap::de
 # still includes what it uses). -DCMAKE_DISABLE_PRECOMPILE_HEADERS=ON builds
 # without.
 target_precompile_headers(opticap PRIVATE ${PROJECT_SOURCE_DIR}/cmake/library_pch.h <nlohmann/json.hpp>)
+opticap_unity_build(opticap)
 
 # A small take written by opticap's own C3D writer, for the README's main job.
 add_executable(opticap_sample_take sample_take_main.cc)

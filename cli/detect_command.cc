@@ -17,7 +17,7 @@
 namespace opticap::cli {
 namespace {
 
-constexpr const char* kHelp =
+constexpr const char* kDetectHelp =
     "usage: opticap detect INPUT --out OBS.ocob [--threshold X] [--local-background]\n"
     "                      [--min-diameter PX] [--max-diameter PX] [--csv OUT.csv] [--threads N]\n"
     "\n"
@@ -43,7 +43,7 @@ int RunDetect(const std::vector<std::string>& args) {
                                  {"--out", "--threshold", "--min-diameter", "--max-diameter", "--csv", "--threads"},
                                  {"--local-background", "--help"});
   if (command_line.Has("--help")) {
-    std::cout << kHelp;
+    std::cout << kDetectHelp;
     return 0;
   }
   command_line.ExpectPositional(1, "one INPUT (a capture folder or a .ocfr frame recording)");

@@ -34,7 +34,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kHelp =
+constexpr const char* kReconstructHelp =
     "usage: opticap reconstruct --rig RIG.toml --obs OBS.ocob --out TAKE.c3d\n"
     "                           [--markerset NAME|FILE] [--fill-gaps N] [--keep-unlabelled]\n"
     "                           [--report FILE.json]\n"
@@ -174,7 +174,7 @@ int RunReconstruct(const std::vector<std::string>& args) {
                                  {"--rig", "--obs", "--out", "--markerset", "--fill-gaps", "--report"},
                                  {"--keep-unlabelled", "--help"});
   if (command_line.Has("--help")) {
-    std::cout << kHelp;
+    std::cout << kReconstructHelp;
     return 0;
   }
   command_line.ExpectPositional(0, "no positional arguments (use --rig, --obs and --out)");

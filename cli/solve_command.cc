@@ -52,7 +52,7 @@ constexpr long long kMaxThreads = 1024;
 constexpr std::size_t kWorstMarkersShown = 3;
 constexpr long long kMaxGapFrames = 100000;
 
-constexpr const char* kHelp =
+constexpr const char* kSolveHelp =
     "usage: opticap solve TAKE.c3d --skeleton NAME|FILE --out TAKE.bvh [--report FILE.json]\n"
     "                     [--subject SUBJECT.toml | --calibrate-frames A:B [--save-subject SUBJECT.toml]]\n"
     "                     [--fill-gaps N] [--filter-hz F] [--height M] [--threads N]\n"
@@ -470,7 +470,7 @@ int RunSolve(const std::vector<std::string>& args) {
                                   "--filter-hz"},
                                  {"--help"});
   if (command_line.Has("--help")) {
-    std::cout << kHelp;
+    std::cout << kSolveHelp;
     return 0;
   }
   const SolveCommandOptions options = SolveCommandOptions::Parse(command_line);

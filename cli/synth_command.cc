@@ -17,7 +17,7 @@
 namespace opticap::cli {
 namespace {
 
-constexpr const char* kHelp =
+constexpr const char* kSynthHelp =
     "usage: opticap synth [--scene NAME|FILE.toml | --replay FILE.c3d] --out DIR\n"
     "                     [--seed N] [--frames N] [--recording | --no-images] [--threads N]\n"
     "\n"
@@ -52,7 +52,7 @@ int RunSynth(const std::vector<std::string>& args) {
   const CommandLine command_line("synth", args, {"--scene", "--replay", "--out", "--seed", "--frames", "--threads"},
                                  {"--recording", "--no-images", "--help"});
   if (command_line.Has("--help")) {
-    std::cout << kHelp;
+    std::cout << kSynthHelp;
     return 0;
   }
   command_line.ExpectPositional(0, "no positional arguments (use --out DIR)");

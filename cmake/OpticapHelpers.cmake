@@ -18,6 +18,20 @@ function(opticap_add_library dir)
   if(source_count GREATER_EQUAL 8 AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     target_precompile_headers(opticap_${dir} PRIVATE ${PROJECT_SOURCE_DIR}/cmake/library_pch.h)
   endif()
+  opticap_unity_build(opticap_${dir})
+endfunction()
+
+# opticap_unity_build(target)
+# With OPTICAP_UNITY_BUILD, the target's sources compile in batches of up to
+# eight, each batch one translation unit: the headers (Eigen, std, the
+# project's own) are parsed and their templates instantiated once per batch
+# rather than once per source. Sources a batch shares must not define the
+# same name in an anonymous namespace; a source that cannot join a batch sets
+# SKIP_UNITY_BUILD_INCLUSION, with the reason beside it.
+function(opticap_unity_build target)
+  if(OPTICAP_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
 endfunction()
 
 # opticap_add_test(dir name SOURCES ... DEPS ... [LABELS label])

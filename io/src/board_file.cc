@@ -14,8 +14,8 @@ namespace opticap::io {
 namespace {
 
 constexpr std::uintmax_t kMaxBoardFileBytes = 1u << 20;  // a board file is a few hundred bytes
-constexpr std::string_view kFormatName = "opticap-board";
-constexpr std::int64_t kFormatVersion = 1;
+constexpr std::string_view kBoardFormatName = "opticap-board";
+constexpr std::int64_t kBoardFormatVersion = 1;
 constexpr std::int64_t kMaxCount = 10000;  // rows or cols
 
 void ReadMetadata(const std::filesystem::path& path, const toml::table& root) {
@@ -25,13 +25,13 @@ void ReadMetadata(const std::filesystem::path& path, const toml::table& root) {
   const TomlTableReader metadata(path, "metadata.", *node->as_table());
   metadata.RejectUnknownKeys({"format", "version"});
   const std::string format = metadata.String("format", metadata.Require("format"));
-  if (format != kFormatName) {
-    metadata.Fail("format", SingleQuoted(format) + " is not " + std::string(kFormatName));
+  if (format != kBoardFormatName) {
+    metadata.Fail("format", SingleQuoted(format) + " is not " + std::string(kBoardFormatName));
   }
   const std::int64_t version = metadata.Integer("version", metadata.Require("version"));
-  if (version != kFormatVersion) {
+  if (version != kBoardFormatVersion) {
     metadata.Fail("version", std::to_string(version) + " is not supported (this opticap reads version " +
-                                 std::to_string(kFormatVersion) + ")");
+                                 std::to_string(kBoardFormatVersion) + ")");
   }
 }
 
@@ -109,8 +109,8 @@ void WriteBoardFile(const core::CalibrationBoard& board, const std::filesystem::
     text += "first_tag_id = " + std::to_string(board.first_tag_id) + "\n";
   }
   text += "\n[metadata]\n";
-  text += "format = \"" + std::string(kFormatName) + "\"\n";
-  text += "version = " + std::to_string(kFormatVersion) + "\n";
+  text += "format = \"" + std::string(kBoardFormatName) + "\"\n";
+  text += "version = " + std::to_string(kBoardFormatVersion) + "\n";
   WriteFileAtomically(path, [&text](std::ostream& stream) { stream << text; });
 }
 

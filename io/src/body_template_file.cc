@@ -22,8 +22,8 @@ namespace opticap::io {
 namespace {
 
 constexpr std::uintmax_t kMaxBodyTemplateFileBytes = 4u << 20;  // the CMU template is ~10 kB
-constexpr std::string_view kFormatName = "opticap-body-template";
-constexpr std::int64_t kFormatVersion = 1;
+constexpr std::string_view kBodyTemplateFormatName = "opticap-body-template";
+constexpr std::int64_t kBodyTemplateFormatVersion = 1;
 // Bounds past which a number is a mistake, not a body.
 constexpr double kMaxLengthM = 10.0;
 constexpr double kMaxMarkerRadiusM = 0.1;
@@ -196,11 +196,11 @@ TemplateHeader ReadHeader(const std::filesystem::path& path, const toml::table& 
   reader.RejectUnknownKeys({"format", "version", "name", "marker_set", "height_m", "marker_radius_m"});
   if (const toml::node* format = reader.Find("format")) {
     const std::string name = reader.String("format", *format);
-    if (name != kFormatName) reader.Fail("format", SingleQuoted(name) + " is not " + std::string(kFormatName));
+    if (name != kBodyTemplateFormatName) reader.Fail("format", SingleQuoted(name) + " is not " + std::string(kBodyTemplateFormatName));
     const std::int64_t version = reader.Integer("version", reader.Require("version"));
-    if (version != kFormatVersion) {
+    if (version != kBodyTemplateFormatVersion) {
       reader.Fail("version", std::to_string(version) + " is not supported (this opticap reads version " +
-                                 std::to_string(kFormatVersion) + ")");
+                                 std::to_string(kBodyTemplateFormatVersion) + ")");
     }
   } else if (reader.Find("version") != nullptr) {
     reader.Fail("version", "given without format");
@@ -426,8 +426,8 @@ std::string FormatUnchecked(const core::BodyTemplate& body) {
          "# are in the parent's frame, marker offsets and capsule ends in their joint's,\n"
          "# all in the T-pose (every local rotation the identity); world Z up.\n";
   out << "\n[template]\n";
-  out << "format = \"" << kFormatName << "\"\n";
-  out << "version = " << kFormatVersion << "\n";
+  out << "format = \"" << kBodyTemplateFormatName << "\"\n";
+  out << "version = " << kBodyTemplateFormatVersion << "\n";
   out << "name = " << TomlQuoted(body.name) << "\n";
   if (body.marker_set.name != body.name) out << "marker_set = " << TomlQuoted(body.marker_set.name) << "\n";
   out << "height_m = " << FormatTomlFloat(body.height_m) << "\n";

@@ -9,7 +9,7 @@ namespace {
 constexpr std::array<std::string_view, 6> kChannelNames = {"Xposition", "Yposition", "Zposition",
                                                             "Xrotation", "Yrotation", "Zrotation"};
 
-bool EqualsIgnoringCase(std::string_view a, std::string_view b) {
+bool ChannelNameEquals(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) {
@@ -25,7 +25,7 @@ std::string_view ToString(BvhChannel channel) { return kChannelNames[static_cast
 
 std::optional<BvhChannel> ParseBvhChannel(std::string_view text) {
   for (std::size_t i = 0; i < kChannelNames.size(); ++i) {
-    if (EqualsIgnoringCase(text, kChannelNames[i])) return static_cast<BvhChannel>(i);
+    if (ChannelNameEquals(text, kChannelNames[i])) return static_cast<BvhChannel>(i);
   }
   return std::nullopt;
 }

@@ -25,7 +25,7 @@ bool IsSpace(char c) { return IsBlank(c) || IsLineBreak(c); }
 
 char Lower(char c) { return static_cast<char>(std::tolower(static_cast<unsigned char>(c))); }
 
-bool EqualsIgnoringCase(std::string_view a, std::string_view b) {
+bool KeywordEquals(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (Lower(a[i]) != Lower(b[i])) return false;
@@ -169,12 +169,12 @@ class BvhParser {
   void ParseHierarchy() {
     std::string_view token = scanner_.Next();
     if (token.empty()) Fail(scanner_.line(), "empty file, expected HIERARCHY");
-    if (!EqualsIgnoringCase(token, "HIERARCHY")) Fail(scanner_.line(), "expected HIERARCHY, found " + Quote(token));
+    if (!KeywordEquals(token, "HIERARCHY")) Fail(scanner_.line(), "expected HIERARCHY, found " + Quote(token));
     while (true) {
       token = scanner_.Next();
-      if (EqualsIgnoringCase(token, "ROOT")) {
+      if (KeywordEquals(token, "ROOT")) {
         ParseRoot();
-      } else if (EqualsIgnoringCase(token, "MOTION")) {
+      } else if (KeywordEquals(token, "MOTION")) {
         if (file_.joints.empty()) Fail(scanner_.line(), "MOTION before any ROOT");
         const std::string_view rest = Trim(scanner_.RestOfLine());
         if (!rest.empty()) Fail(scanner_.line(), "unexpected " + Quote(rest) + " after MOTION");
@@ -251,20 +251,20 @@ class BvhParser {
       const bool end_site = file_.joints[block.joint].end_site;
       const std::string_view token = scanner_.Next();
       const int line = scanner_.line();
-      if (EqualsIgnoringCase(token, "OFFSET")) {
+      if (KeywordEquals(token, "OFFSET")) {
         if (block.has_offset) Fail(line, "second OFFSET in " + JointLabel(block.joint));
         ReadOffset(block.joint);
         block.has_offset = true;
-      } else if (EqualsIgnoringCase(token, "CHANNELS")) {
+      } else if (KeywordEquals(token, "CHANNELS")) {
         if (end_site) Fail(line, "CHANNELS in an End Site");
         if (block.has_channels) Fail(line, "second CHANNELS line in " + JointLabel(block.joint));
         ReadChannels(block.joint);
         block.has_channels = true;
-      } else if (EqualsIgnoringCase(token, "JOINT") || EqualsIgnoringCase(token, "End")) {
+      } else if (KeywordEquals(token, "JOINT") || KeywordEquals(token, "End")) {
         if (end_site) Fail(line, "an End Site cannot have children");
         CheckHeader(block, line);
         const int parent = block.joint;  // `block` may dangle once the stack grows
-        if (EqualsIgnoringCase(token, "JOINT")) {
+        if (KeywordEquals(token, "JOINT")) {
           OpenJoint(parent, line);
         } else {
           OpenEndSite(parent, line);
@@ -272,7 +272,7 @@ class BvhParser {
       } else if (token == "}") {
         CheckHeader(block, line);
         stack_.pop_back();
-      } else if (token.empty() || EqualsIgnoringCase(token, "ROOT") || EqualsIgnoringCase(token, "MOTION")) {
+      } else if (token.empty() || KeywordEquals(token, "ROOT") || KeywordEquals(token, "MOTION")) {
         Fail(line, "missing '}' of " + JointLabel(block.joint) + " (opened on line " + std::to_string(block.open_line) +
                        "), found " + (token.empty() ? std::string("end of file") : Quote(token)));
       } else {
@@ -301,7 +301,7 @@ class BvhParser {
 
   void OpenEndSite(int parent, int line) {
     const std::string_view site = scanner_.Next();
-    if (!EqualsIgnoringCase(site, "Site") || scanner_.line() != line) {
+    if (!KeywordEquals(site, "Site") || scanner_.line() != line) {
       Fail(line, "expected 'End Site', found 'End' followed by " + (site.empty() ? "end of file" : Quote(site)));
     }
     // Anything else on the line (some writers name End Sites) is ignored.
@@ -391,7 +391,7 @@ class BvhParser {
   static std::optional<std::string_view> AfterLabel(std::string_view text, std::initializer_list<std::string_view> words) {
     text = Trim(text);
     for (const std::string_view word : words) {
-      if (text.size() < word.size() || !EqualsIgnoringCase(text.substr(0, word.size()), word)) return std::nullopt;
+      if (text.size() < word.size() || !KeywordEquals(text.substr(0, word.size()), word)) return std::nullopt;
       text.remove_prefix(word.size());
       while (!text.empty() && IsBlank(text.front())) text.remove_prefix(1);
     }

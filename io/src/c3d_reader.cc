@@ -11,7 +11,7 @@ namespace opticap::io {
 namespace {
 
 // Frames are decoded in chunks of about this many bytes of the data block.
-constexpr std::size_t kChunkBytes = 8 * 1024;
+constexpr std::size_t kDecodeChunkBytes = 8 * 1024;
 
 void WarnAboutWord4(const internal::C3dWord4Tally& tally, const C3dReadOptions& options,
                     std::vector<C3dWarning>& warnings) {
@@ -62,7 +62,7 @@ C3dFile ReadFromSource(internal::C3dByteSource& source, const C3dReadOptions& op
   // A few frames at a time, decoded into buffers that stay in the cache and
   // then appended: a copy costs less than constructing the samples in place
   // before decoding over them.
-  const std::size_t chunk_frames = std::max<std::size_t>(1, kChunkBytes / frame_bytes);
+  const std::size_t chunk_frames = std::max<std::size_t>(1, kDecodeChunkBytes / frame_bytes);
   std::vector<C3dPointSample> chunk_points(chunk_frames * point_count);
   std::vector<float> chunk_analog(chunk_frames * analog_count);
   internal::C3dWord4Tally tally;

@@ -12,7 +12,7 @@ namespace opticap::io {
 namespace {
 
 // Frames are read from the file in chunks of about this many bytes.
-constexpr std::size_t kChunkBytes = 256 * 1024;
+constexpr std::size_t kReadChunkBytes = 256 * 1024;
 
 }  // namespace
 
@@ -53,7 +53,7 @@ bool C3dStreamReader::ReadFrame(C3dFrame& frame) {
   if (s.next >= FrameCount()) return false;
   const std::size_t frame_bytes = s.decoder.FrameBytes();
   if (frame_bytes > 0 && (s.next < s.chunk_first || s.next >= s.chunk_first + s.chunk_frames)) {
-    const int per_chunk = static_cast<int>(std::max<std::size_t>(1, kChunkBytes / frame_bytes));
+    const int per_chunk = static_cast<int>(std::max<std::size_t>(1, kReadChunkBytes / frame_bytes));
     s.chunk_first = s.next;
     s.chunk_frames = std::min(per_chunk, FrameCount() - s.next);
     s.chunk = s.source.Read(

@@ -14,7 +14,7 @@
 namespace opticap::io {
 namespace {
 
-constexpr double kIntegerRange = 32000.0;
+constexpr double kConvertedIntegerRange = 32000.0;
 constexpr double kFallbackScaleMetres = 1e-4;  // 0.1 mm
 constexpr int kMaxHeaderFrame = 65535;
 constexpr std::uint32_t kC3dCameraMaskBits = 0x7F;
@@ -212,7 +212,7 @@ C3dFile C3dFromTrajectories(const core::MarkerTrajectories& trajectories, std::s
     }
   }
   const double scale_wanted =
-      largest > 0.0 ? largest / kIntegerRange : kFallbackScaleMetres / metres_per_unit;
+      largest > 0.0 ? largest / kConvertedIntegerRange : kFallbackScaleMetres / metres_per_unit;
   const float scale = static_cast<float>(scale_wanted);
   const double residual_step = static_cast<double>(scale);
 

@@ -24,7 +24,7 @@ constexpr int kMaxDimension = 255;
 constexpr int kMaxDimensions = 7;
 constexpr int kMaxHeaderEvents = 18;
 constexpr int kMaxUint16 = 65535;
-constexpr double kIntegerRange = 32000.0;  // largest |stored integer| a chosen scale aims at
+constexpr double kWrittenIntegerRange = 32000.0;  // largest |stored integer| a chosen scale aims at
 constexpr double kFallbackScale = 0.1;     // scale when no valid coordinate tells one
 constexpr std::uint16_t kEventLabelKey = 12345;
 constexpr int kCameraMaskBits = 0x7F;
@@ -538,7 +538,7 @@ void FitAnalogToIntegers(const C3dData& data, bool is_unsigned, AnalogCalibratio
     if (fits) continue;
     if (calibration.gen_scale == 0.0) calibration.gen_scale = 1.0;
     calibration.offset[channel] = is_unsigned ? 32768.0 : 0.0;
-    const double magnitude = largest / (kIntegerRange * calibration.gen_scale);
+    const double magnitude = largest / (kWrittenIntegerRange * calibration.gen_scale);
     calibration.scale[channel] = magnitude > 0.0 ? static_cast<float>(std::abs(magnitude)) : 1.0;
     calibration.changed = true;
   }
@@ -588,7 +588,7 @@ double ChooseScale(const C3dFile& file, const C3dWriteOptions& options) {
                         std::abs(static_cast<double>(sample.y)),
                         std::abs(static_cast<double>(sample.z))});
   }
-  return largest > 0.0 ? largest / kIntegerRange : kFallbackScale;
+  return largest > 0.0 ? largest / kWrittenIntegerRange : kFallbackScale;
 }
 
 void CheckDataShape(const C3dData& data) {

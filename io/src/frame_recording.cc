@@ -15,7 +15,7 @@ constexpr std::uint8_t kMono16Code = 1;
 // The framing of docs/formats.md ("Frame recording"); a camera's own field
 // is its pixel format, the head's format byte the pixel encoding, its count
 // the payload size in bytes.
-constexpr RecordFileFormat kFormat{
+constexpr RecordFileFormat kFrameRecordingFormat{
     .name = "frame recording",
     .article = "a",
     .file_magic = {'O', 'P', 'T', 'C', 'F', 'R', 'M', '1'},
@@ -43,7 +43,7 @@ bool SameLayout(const core::Image& image, const FrameRecordingCamera& camera) {
 }  // namespace
 
 void FrameRecordingHeader::Check() const {
-  CheckRecordFileCameras(kFormat, FileCameras(*this));
+  CheckRecordFileCameras(kFrameRecordingFormat, FileCameras(*this));
   for (std::size_t i = 0; i < cameras.size(); ++i) {
     if (cameras[i].pixel_format != core::PixelFormat::kMono8 && cameras[i].pixel_format != core::PixelFormat::kMono16) {
       throw core::Error("camera " + std::to_string(i) + ": unknown pixel format");
@@ -55,7 +55,7 @@ void FrameRecordingHeader::Check() const {
 
 FrameRecordingWriter::FrameRecordingWriter(const std::filesystem::path& path, FrameRecordingHeader header)
     : header_(CheckedRecordFileHeader(path, std::move(header))),
-      file_(std::make_unique<RecordFileWriter>(path, kFormat, FileCameras(header_))) {}
+      file_(std::make_unique<RecordFileWriter>(path, kFrameRecordingFormat, FileCameras(header_))) {}
 
 FrameRecordingWriter::~FrameRecordingWriter() = default;
 
@@ -88,10 +88,10 @@ std::int64_t FrameRecordingWriter::RecordCount() const { return file_->RecordCou
 // ---------------------------------------------------------------- reader
 
 FrameRecordingReader::FrameRecordingReader(const std::filesystem::path& path)
-    : FrameRecordingReader(RecordFileReader::Open(path, kFormat), path) {}
+    : FrameRecordingReader(RecordFileReader::Open(path, kFrameRecordingFormat), path) {}
 
 FrameRecordingReader::FrameRecordingReader(std::unique_ptr<std::istream> stream, const std::filesystem::path& path)
-    : file_(std::make_unique<RecordFileReader>(std::move(stream), path, kFormat)) {
+    : file_(std::make_unique<RecordFileReader>(std::move(stream), path, kFrameRecordingFormat)) {
   for (const RecordFileCamera& read : file_->Cameras()) {
     const std::uint8_t format = read.fields[0];
     if (format != kMono8Code && format != kMono16Code) {

@@ -15,7 +15,7 @@ namespace {
 // The framing of docs/formats.md ("Observation recording"): cameras have no
 // fields of their own, the head's format byte is reserved (0), its count is
 // the number of centroids.
-constexpr RecordFileFormat kFormat{
+constexpr RecordFileFormat kObservationRecordingFormat{
     .name = "observation recording",
     .article = "an",
     .file_magic = {'O', 'P', 'T', 'C', 'O', 'B', 'S', '1'},
@@ -39,7 +39,7 @@ std::vector<RecordFileCamera> FileCameras(const ObservationRecordingHeader& head
 
 }  // namespace
 
-void ObservationRecordingHeader::Check() const { CheckRecordFileCameras(kFormat, FileCameras(*this)); }
+void ObservationRecordingHeader::Check() const { CheckRecordFileCameras(kObservationRecordingFormat, FileCameras(*this)); }
 
 void CheckCentroid(const core::Centroid& centroid) {
   if (!std::isfinite(centroid.position_px.x()) || !std::isfinite(centroid.position_px.y())) {
@@ -61,7 +61,7 @@ void CheckCentroid(const core::Centroid& centroid) {
 ObservationRecordingWriter::ObservationRecordingWriter(const std::filesystem::path& path,
                                                        ObservationRecordingHeader header)
     : header_(CheckedRecordFileHeader(path, std::move(header))),
-      file_(std::make_unique<RecordFileWriter>(path, kFormat, FileCameras(header_))) {}
+      file_(std::make_unique<RecordFileWriter>(path, kObservationRecordingFormat, FileCameras(header_))) {}
 
 ObservationRecordingWriter::~ObservationRecordingWriter() = default;
 
@@ -104,11 +104,11 @@ std::int64_t ObservationRecordingWriter::RecordCount() const { return file_->Rec
 // ---------------------------------------------------------------- reader
 
 ObservationRecordingReader::ObservationRecordingReader(const std::filesystem::path& path)
-    : ObservationRecordingReader(RecordFileReader::Open(path, kFormat), path) {}
+    : ObservationRecordingReader(RecordFileReader::Open(path, kObservationRecordingFormat), path) {}
 
 ObservationRecordingReader::ObservationRecordingReader(std::unique_ptr<std::istream> stream,
                                                        const std::filesystem::path& path)
-    : file_(std::make_unique<RecordFileReader>(std::move(stream), path, kFormat)) {
+    : file_(std::make_unique<RecordFileReader>(std::move(stream), path, kObservationRecordingFormat)) {
   for (const RecordFileCamera& read : file_->Cameras()) {
     header_.cameras.push_back({read.name, read.image_size, read.frame_rate_hz});
   }

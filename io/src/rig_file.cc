@@ -22,8 +22,8 @@ namespace {
 
 constexpr std::uintmax_t kMaxRigFileBytes = 16u << 20;  // a rig of 1000 cameras is ~1 MB
 constexpr std::int64_t kMaxImageSide = 1 << 20;
-constexpr int kFormatVersion = 1;
-constexpr std::string_view kFormatName = "opticap-rig";
+constexpr int kRigFormatVersion = 1;
+constexpr std::string_view kRigFormatName = "opticap-rig";
 // How far quaternion_wxyz may be from the rotation the Rodrigues vector
 // gives (largest difference of rotation-matrix entries): far above the
 // rounding of a file opticap wrote, far below any real edit.
@@ -121,12 +121,12 @@ void ReadMetadata(const std::filesystem::path& path, const toml::node& node, cor
   const TomlTableReader reader(path, "[metadata] ", *node.as_table());
   if (const toml::node* format = reader.Find("format")) {
     const std::string name = reader.String("format", *format);
-    if (name != kFormatName) reader.Fail("format", SingleQuoted(name) + " is not " + std::string(kFormatName));
+    if (name != kRigFormatName) reader.Fail("format", SingleQuoted(name) + " is not " + std::string(kRigFormatName));
     const std::int64_t version = reader.WholeNumber("version", reader.Require("version"));
     if (version < 1) reader.Fail("version", "must be 1 or more");
-    if (version > kFormatVersion) {
+    if (version > kRigFormatVersion) {
       reader.Fail("version", std::to_string(version) + " is newer than this reader (" +
-                                 std::to_string(kFormatVersion) + "); update opticap");
+                                 std::to_string(kRigFormatVersion) + "); update opticap");
     }
   }
   if (const toml::node* units = reader.Find("units")) {
@@ -253,8 +253,8 @@ std::string FormatRigToml(const core::Rig& rig) {
     out << "time_offset_s = " << FormatTomlFloat(camera.time_offset_s) << "\n";
   }
   out << "\n[metadata]\n";
-  out << "format = \"" << kFormatName << "\"\n";
-  out << "version = " << kFormatVersion << "\n";
+  out << "format = \"" << kRigFormatName << "\"\n";
+  out << "version = " << kRigFormatVersion << "\n";
   out << "frame_rate_hz = " << FormatTomlFloat(rig.frame_rate_hz) << "\n";
   out << "units = \"m\"\n";
   return out.str();
@@ -269,8 +269,8 @@ void WriteRigOpenCvYaml(const core::Rig& rig, const std::filesystem::path& path)
   std::string text;
   try {
     cv::FileStorage storage(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-    storage << "format" << std::string(kFormatName);
-    storage << "version" << kFormatVersion;
+    storage << "format" << std::string(kRigFormatName);
+    storage << "version" << kRigFormatVersion;
     storage << "frame_rate_hz" << rig.frame_rate_hz;
     storage << "camera_count" << static_cast<int>(rig.cameras.size());
     storage << "cameras" << "[";

@@ -7,6 +7,7 @@
 
 #include "opticap/core/error.h"
 #include "opticap/core/forward_kinematics.h"
+#include "opticap/core/shortest_arc.h"
 
 namespace opticap::solve {
 namespace {
@@ -14,7 +15,7 @@ namespace {
 // The proper rotation G minimising Σ |G · from_i − to_i|² over unit
 // directions; for a single pair the smallest rotation between them.
 Eigen::Quaterniond RotationBetween(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to) {
-  if (from.size() == 1) return Eigen::Quaterniond::FromTwoVectors(from[0], to[0]);
+  if (from.size() == 1) return core::ShortestArcRotation(from[0], to[0]);
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   for (std::size_t i = 0; i < from.size(); ++i) covariance += to[i].normalized() * from[i].normalized().transpose();
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);

@@ -12,7 +12,7 @@ constexpr int kQuantileBits = 16;
 constexpr std::size_t kQuantiles = std::size_t{1} << kQuantileBits;
 constexpr std::size_t kPoolPixels = std::size_t{1} << 17;
 
-double NormalCdf(double z) { return 0.5 * std::erfc(-z * 0.70710678118654752440); }
+double StandardNormalCdf(double z) { return 0.5 * std::erfc(-z * 0.70710678118654752440); }
 
 // table[i] = the grey level g with CDF(g - 0.5) <= (i + 0.5) / 65536 < CDF(g + 0.5),
 // for the level round(mean + sigma · n), clipped to [0, max_level].
@@ -29,7 +29,7 @@ std::vector<Pixel> QuantileTable(double mean, double sigma, int max_level) {
   for (long level = low; level <= high && index < kQuantiles; ++level) {
     std::size_t end = kQuantiles;
     if (level < high) {
-      const double upper = static_cast<double>(kQuantiles) * NormalCdf((level + 0.5 - mean) / sigma);
+      const double upper = static_cast<double>(kQuantiles) * StandardNormalCdf((level + 0.5 - mean) / sigma);
       end = std::clamp<std::size_t>(static_cast<std::size_t>(std::llround(upper)), index, kQuantiles);
     }
     std::fill(table.begin() + static_cast<std::ptrdiff_t>(index), table.begin() + static_cast<std::ptrdiff_t>(end),

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <string>
 
@@ -15,14 +16,13 @@
 namespace opticap::synthetic {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kGridCells = 3;     // intrinsics views aim at a 3 x 3 grid of image cells
 constexpr int kSheetEdgeSteps = 8;  // points checked along each edge of the sheet
 constexpr double kCornerCellMaxRoll_deg = 10.0;
 
-double Radians(double degrees) { return degrees * kPi / 180.0; }
+double Radians(double degrees) { return degrees * std::numbers::pi / 180.0; }
 
-void Require(bool condition, const std::string& problem) {
+void RequireBoardPoseOption(bool condition, const std::string& problem) {
   if (!condition) throw core::Error("board pose options: " + problem);
 }
 
@@ -93,7 +93,7 @@ Eigen::Matrix3d RotationAbout(const Eigen::Vector3d& axis, double angle_rad) {
 // A tilt uniform in [0, max_rad] about a random axis in the board plane.
 Eigen::Matrix3d RandomTilt(double max_rad, SeededRandom& random) {
   const double tilt = max_rad * random.Uniform();
-  const double axis_angle = random.Uniform(0.0, 2.0 * kPi);
+  const double axis_angle = random.Uniform(0.0, 2.0 * std::numbers::pi);
   return RotationAbout(Eigen::Vector3d(std::cos(axis_angle), std::sin(axis_angle), 0.0), tilt);
 }
 
@@ -205,18 +205,18 @@ std::optional<BoardView> TrySharedView(const core::Rig& rig, const core::Calibra
 }  // namespace
 
 void BoardPoseOptions::Check() const {
-  Require(views_per_camera >= 0 && views_per_camera <= 100000, "views_per_camera must be in [0, 100000]");
-  Require(shared_views >= 0 && shared_views <= 100000, "shared_views must be in [0, 100000]");
-  Require(volume.size_m.allFinite() && (volume.size_m.array() > 0.0).all(), "volume sides must be positive");
-  Require(Finite(min_fill) && Finite(max_fill) && min_fill > 0.0 && min_fill <= max_fill && max_fill <= 1.0,
+  RequireBoardPoseOption(views_per_camera >= 0 && views_per_camera <= 100000, "views_per_camera must be in [0, 100000]");
+  RequireBoardPoseOption(shared_views >= 0 && shared_views <= 100000, "shared_views must be in [0, 100000]");
+  RequireBoardPoseOption(volume.size_m.allFinite() && (volume.size_m.array() > 0.0).all(), "volume sides must be positive");
+  RequireBoardPoseOption(Finite(min_fill) && Finite(max_fill) && min_fill > 0.0 && min_fill <= max_fill && max_fill <= 1.0,
           "fills must satisfy 0 < min_fill <= max_fill <= 1");
-  Require(Finite(max_tilt_deg) && max_tilt_deg >= 0.0 && max_tilt_deg < 90.0, "max_tilt_deg must be in [0, 90)");
-  Require(Finite(max_roll_deg) && max_roll_deg >= 0.0 && max_roll_deg <= 180.0, "max_roll_deg must be in [0, 180]");
-  Require(Finite(max_view_angle_deg) && max_view_angle_deg > 0.0 && max_view_angle_deg < 90.0,
+  RequireBoardPoseOption(Finite(max_tilt_deg) && max_tilt_deg >= 0.0 && max_tilt_deg < 90.0, "max_tilt_deg must be in [0, 90)");
+  RequireBoardPoseOption(Finite(max_roll_deg) && max_roll_deg >= 0.0 && max_roll_deg <= 180.0, "max_roll_deg must be in [0, 180]");
+  RequireBoardPoseOption(Finite(max_view_angle_deg) && max_view_angle_deg > 0.0 && max_view_angle_deg < 90.0,
           "max_view_angle_deg must be in (0, 90)");
-  Require(Finite(min_tag_px) && min_tag_px >= 0.0, "min_tag_px must be >= 0");
-  Require(Finite(floor_clearance_m), "floor_clearance_m must be finite");
-  Require(max_attempts >= 1, "max_attempts must be at least 1");
+  RequireBoardPoseOption(Finite(min_tag_px) && min_tag_px >= 0.0, "min_tag_px must be >= 0");
+  RequireBoardPoseOption(Finite(floor_clearance_m), "floor_clearance_m must be finite");
+  RequireBoardPoseOption(max_attempts >= 1, "max_attempts must be at least 1");
 }
 
 bool CameraSeesBoard(const core::Camera& camera, const core::CalibrationBoard& board,

@@ -15,7 +15,7 @@
 namespace opticap::synthetic {
 namespace {
 
-void Require(bool condition, const std::string& problem) {
+void RequireBoardImagingOption(bool condition, const std::string& problem) {
   if (!condition) throw core::Error("board imaging options: " + problem);
 }
 
@@ -210,15 +210,15 @@ void CheckCamera(const core::Camera& camera) {
 }  // namespace
 
 void BoardImagingOptions::Check() const {
-  Require(format == core::PixelFormat::kMono8 || format == core::PixelFormat::kMono16, "unknown pixel format");
-  Require(InUnitRange(white_level), "white_level must be in [0, 1]");
-  Require(InUnitRange(black_level), "black_level must be in [0, 1]");
-  Require(InUnitRange(background_level), "background_level must be in [0, 1]");
-  Require(black_level < white_level, "black_level must be below white_level");
-  Require(supersampling >= 1 && supersampling <= 16, "supersampling must be in 1..16");
-  Require(std::isfinite(psf_sigma_px) && psf_sigma_px >= 0.0 && psf_sigma_px <= 20.0,
+  RequireBoardImagingOption(format == core::PixelFormat::kMono8 || format == core::PixelFormat::kMono16, "unknown pixel format");
+  RequireBoardImagingOption(InUnitRange(white_level), "white_level must be in [0, 1]");
+  RequireBoardImagingOption(InUnitRange(black_level), "black_level must be in [0, 1]");
+  RequireBoardImagingOption(InUnitRange(background_level), "background_level must be in [0, 1]");
+  RequireBoardImagingOption(black_level < white_level, "black_level must be below white_level");
+  RequireBoardImagingOption(supersampling >= 1 && supersampling <= 16, "supersampling must be in 1..16");
+  RequireBoardImagingOption(std::isfinite(psf_sigma_px) && psf_sigma_px >= 0.0 && psf_sigma_px <= 20.0,
           "psf_sigma_px must be in [0, 20]");
-  Require(std::isfinite(noise_sigma) && noise_sigma >= 0.0 && noise_sigma <= 1.0, "noise_sigma must be in [0, 1]");
+  RequireBoardImagingOption(std::isfinite(noise_sigma) && noise_sigma >= 0.0 && noise_sigma <= 1.0, "noise_sigma must be in [0, 1]");
 }
 
 void RenderBoardImage(const core::Camera& camera, const core::CalibrationBoard& board,

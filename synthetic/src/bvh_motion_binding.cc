@@ -8,6 +8,7 @@
 
 #include "opticap/core/error.h"
 #include "opticap/core/forward_kinematics.h"
+#include "opticap/core/shortest_arc.h"
 #include "opticap/io/bvh_reader.h"
 
 namespace opticap::synthetic {
@@ -169,7 +170,7 @@ core::Motion MotionForSubject(const Subject& subject, const io::BvhFile& bvh, co
     const Eigen::Vector3d subject_bone = subject_rest.joint_in_world[children.front()] - subject_rest.joint_in_world[i];
     const Eigen::Vector3d bvh_bone = bvh_rest.joint_in_world[child_in_bvh] - bvh_rest.joint_in_world[match[i]];
     if (subject_bone.norm() < 1e-9 || bvh_bone.norm() < 1e-9) continue;
-    alignment[i] = Eigen::Quaterniond::FromTwoVectors(subject_bone, bvh_bone);
+    alignment[i] = core::ShortestArcRotation(subject_bone, bvh_bone);
   }
 
   core::Motion motion;

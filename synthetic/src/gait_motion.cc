@@ -13,9 +13,7 @@
 namespace opticap::synthetic {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
-constexpr double kTemplateHeightM = 1.75;  // the height the lengths below are for
+constexpr double kGaitTemplateHeightM = 1.75;  // the height the lengths below are for
 // Swing: the ankle reaches its mid-swing angle at this fraction of it.
 constexpr double kMidSwing = 0.45;
 // The pelvis is kept low enough that each hip is within this fraction of
@@ -30,7 +28,7 @@ double SmoothMin(double a, double b, double width) {
 }
 
 // One gait's shape. Phases are fractions of a stride from the foot's heel
-// strike; lengths in metres for a subject of kTemplateHeightM.
+// strike; lengths in metres for a subject of kGaitTemplateHeightM.
 struct GaitStyle {
   double reference_speed_m_per_s;
   double step_per_height;     // step length / height at the reference speed
@@ -122,7 +120,7 @@ struct CirclePath {
     const double angle = s / radius_m;
     return (radius_m - offset_to_left_m) * Eigen::Vector2d(std::cos(angle), std::sin(angle));
   }
-  double Yaw(double s) const { return s / radius_m + kPi; }
+  double Yaw(double s) const { return s / radius_m + std::numbers::pi; }
 };
 
 struct Footprint {
@@ -138,7 +136,7 @@ class GaitModel {
         style_(StyleOf(settings.gait)),
         path_{settings.path_radius_m},
         speed_(settings.speed_m_per_s),
-        scale_(subject.height_m / kTemplateHeightM) {
+        scale_(subject.height_m / kGaitTemplateHeightM) {
     const double relative_speed = speed_ / style_.reference_speed_m_per_s;
     step_m_ = style_.step_per_height * subject.height_m * std::sqrt(relative_speed);
     // Faster gaits spend less of the stride on the floor.
@@ -163,7 +161,7 @@ class GaitModel {
     const core::Skeleton& skeleton = subject_.skeleton;
     core::Pose pose = core::Pose::Reference(skeleton);
     const double phase_left = Fraction(time_s / stride_s_);
-    const double two_pi = 2.0 * kPi;
+    const double two_pi = 2.0 * std::numbers::pi;
     const double rotation = PelvisRotation(phase_left);
     const double obliquity = PelvisObliquity(phase_left);
 
@@ -214,17 +212,17 @@ class GaitModel {
   }
 
   double PelvisRotation(double phase_left) const {
-    return -style_.pelvis_rotation_rad * std::cos(2.0 * kPi * phase_left);
+    return -style_.pelvis_rotation_rad * std::cos(2.0 * std::numbers::pi * phase_left);
   }
   // Towards the stance side: +1 at the left foot's mid-stance.
-  double TowardsLeft(double phase_left) const { return std::cos(2.0 * kPi * (phase_left - 0.5 * style_.stance)); }
+  double TowardsLeft(double phase_left) const { return std::cos(2.0 * std::numbers::pi * (phase_left - 0.5 * style_.stance)); }
   double PelvisObliquity(double phase_left) const { return -style_.pelvis_obliquity_rad * TowardsLeft(phase_left); }
 
   // The pelvis (the root's world frame) at a time.
   core::Rigid3 PelvisAt(double time_s) const {
     const double phase_left = Fraction(time_s / stride_s_);
     const double s = speed_ * time_s;
-    const double bob = scale_ * style_.bob_m * std::cos(4.0 * kPi * (phase_left - 0.5 * style_.stance));
+    const double bob = scale_ * style_.bob_m * std::cos(4.0 * std::numbers::pi * (phase_left - 0.5 * style_.stance));
     const double height = subject_.skeleton.joint(body_.hips).offset_in_parent.z() - scale_ * style_.pelvis_drop_m +
                           (style_.lowest_at_mid_stance ? -bob : bob);
     const Eigen::Vector2d xy = path_.At(s, scale_ * style_.sway_m * TowardsLeft(phase_left));
@@ -267,7 +265,7 @@ class GaitModel {
     const Eigen::Vector3d lift = FootOnFloor(foot, here.ankle_xy, here.yaw_rad, style_.toe_off_pitch_rad).ankle_in_world;
     const Eigen::Vector3d land = FootOnFloor(foot, next.ankle_xy, next.yaw_rad, style_.strike_pitch_rad).ankle_in_world;
     Eigen::Vector3d ankle = lift + Smoothstep(u) * (land - lift);
-    ankle.z() += scale_ * style_.clearance_m * std::sin(kPi * u);
+    ankle.z() += scale_ * style_.clearance_m * std::sin(std::numbers::pi * u);
     return ankle;
   }
 

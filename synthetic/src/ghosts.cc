@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <string>
 
@@ -12,7 +13,6 @@
 namespace opticap::synthetic {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint64_t kGhostStream = 0x67686F7374ull;  // "ghost"
 constexpr std::uint64_t kStaticStream = 1;
 constexpr std::uint64_t kMovingStream = 2;
@@ -36,7 +36,7 @@ struct Wander {
   double At(std::int64_t frame) const {
     double x = centre;
     for (int k = 0; k < kHarmonics; ++k) {
-      x += amplitude[k] * std::sin(2.0 * kPi * static_cast<double>(frame) / period_frames[k] + phase[k]);
+      x += amplitude[k] * std::sin(2.0 * std::numbers::pi * static_cast<double>(frame) / period_frames[k] + phase[k]);
     }
     return x;
   }
@@ -51,7 +51,7 @@ Wander DrawWander(double low, double high, double period_frames, SeededRandom& r
     wander.amplitude[k] = random.Uniform(0.2, 1.0);
     total += wander.amplitude[k];
     wander.period_frames[k] = period_frames * random.Uniform(0.5, 2.0);
-    wander.phase[k] = random.Uniform(0.0, 2.0 * kPi);
+    wander.phase[k] = random.Uniform(0.0, 2.0 * std::numbers::pi);
   }
   for (double& amplitude : wander.amplitude) amplitude *= room / total;
   return wander;

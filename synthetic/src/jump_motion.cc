@@ -10,8 +10,7 @@
 namespace opticap::synthetic {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kTemplateHeightM = 1.75;
+constexpr double kJumpTemplateHeightM = 1.75;
 constexpr double kGravity = 9.81;
 
 // Phase boundaries (seconds into the cycle).
@@ -26,7 +25,7 @@ constexpr double kArmsBack = 0.45;     // the arms swing back until here,
 constexpr double kArmsForward = 0.45;  // then forward
 constexpr double kArmsUp = 0.85;       // and are up (held through the flight)
 
-// Lengths for a subject of kTemplateHeightM.
+// Lengths for a subject of kJumpTemplateHeightM.
 constexpr double kCrouchDropM = 0.24;
 constexpr double kCrouchBackM = 0.15;
 constexpr double kLandDropM = 0.15;
@@ -55,7 +54,7 @@ double Profile(double t, double flight_end, double rest, double crouch, double p
 core::Pose JumpPoseAt(const Subject& subject, double time_s) {
   const core::Skeleton& skeleton = subject.skeleton;
   const BodyJoints body = FindBodyJoints(skeleton);
-  const double scale = subject.height_m / kTemplateHeightM;
+  const double scale = subject.height_m / kJumpTemplateHeightM;
   const double t = Fraction(time_s / kJumpCycleS) * kJumpCycleS;
 
   const double take_off_speed = std::sqrt(2.0 * kGravity * kJumpFlightHeightM);

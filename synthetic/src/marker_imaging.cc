@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <numeric>
 #include <optional>
 #include <string>
@@ -18,7 +19,6 @@
 namespace opticap::synthetic {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Spacing of the exactly undistorted nodes under a marker's image.
 constexpr double kGridSpacingPx = 2.0;
 // A group of markers whose tile would exceed this many pixels is sampled
@@ -96,7 +96,7 @@ void GaussLegendre01(int n, std::vector<double>& nodes, std::vector<double>& wei
   nodes.resize(n);
   weights.resize(n);
   for (int i = 0; i < n; ++i) {
-    double x = std::cos(kPi * (i + 0.75) / (n + 0.5));
+    double x = std::cos(std::numbers::pi * (i + 0.75) / (n + 0.5));
     double derivative = 1.0;
     for (int iteration = 0; iteration < 100; ++iteration) {
       double p0 = 1.0, p1 = x;
@@ -142,7 +142,7 @@ SphereImageMoments MomentsOf(const core::Camera& camera, const MarkerSphere& mar
   double area = 0.0;
   Eigen::Vector2d moment = Eigen::Vector2d::Zero();
   for (int j = 0; j < kAngular; ++j) {
-    const double phi = 2.0 * kPi * j / kAngular;
+    const double phi = 2.0 * std::numbers::pi * j / kAngular;
     const Eigen::Vector2d unit(std::cos(phi), std::sin(phi));
     for (int i = 0; i < kRadial; ++i) {
       const Eigen::Vector2d u = ellipse.centre + ellipse.axes * (nodes[i] * unit);
@@ -155,7 +155,7 @@ SphereImageMoments MomentsOf(const core::Camera& camera, const MarkerSphere& mar
     }
   }
   SphereImageMoments moments;
-  moments.area_px2 = area * (2.0 * kPi / kAngular) * std::abs(ellipse.axes.determinant());
+  moments.area_px2 = area * (2.0 * std::numbers::pi / kAngular) * std::abs(ellipse.axes.determinant());
   moments.centroid_px = moment / area;
   return moments;
 }
@@ -197,7 +197,7 @@ std::optional<MarkerDraw> PrepareMarker(const core::Camera& camera, const Marker
   double x_min = 1e300, x_max = -1e300, y_min = 1e300, y_max = -1e300;
   constexpr int kOutline = 32;
   for (int j = 0; j < kOutline; ++j) {
-    const double phi = 2.0 * kPi * j / kOutline;
+    const double phi = 2.0 * std::numbers::pi * j / kOutline;
     const Eigen::Vector2d u = ellipse.centre + ellipse.axes * Eigen::Vector2d(std::cos(phi), std::sin(phi));
     const Eigen::Vector2d pixel = PixelFromDistorted(camera.intrinsics, camera.distortion.Apply(u));
     x_min = std::min(x_min, pixel.x());
@@ -425,7 +425,7 @@ Eigen::Vector2d SphereImageCentroidPx(const core::Camera& camera, const MarkerSp
 }
 
 double SphereImageDiameterPx(const core::Camera& camera, const MarkerSphere& marker) {
-  return 2.0 * std::sqrt(MomentsOf(camera, marker).area_px2 / kPi);
+  return 2.0 * std::sqrt(MomentsOf(camera, marker).area_px2 / std::numbers::pi);
 }
 
 }  // namespace opticap::synthetic

@@ -3,8 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace opticap::synthetic {
+
+// One degree in radians, for the angles the motions are written in.
+inline constexpr double kDeg = std::numbers::pi / 180.0;
 
 // 0 at u ≤ 0, 1 at u ≥ 1, zero slope at both ends.
 inline double Smoothstep(double u) {

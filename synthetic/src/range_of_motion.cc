@@ -12,7 +12,6 @@
 namespace opticap::synthetic {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 // kRangeOfMotionReach of a left-side (or centre) joint's lower or upper
 // limit about one of its axes (ball joints: 0 = x, 1 = y, 2 = z) or of one

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -13,13 +14,12 @@
 namespace opticap::synthetic {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxCameraCount = 1000;
 constexpr int kMaxDistortionDraws = 1000;
 
-double Radians(double degrees) { return degrees * kPi / 180.0; }
+double Radians(double degrees) { return degrees * std::numbers::pi / 180.0; }
 
-void Require(bool condition, const std::string& problem) {
+void RequireRigOption(bool condition, const std::string& problem) {
   if (!condition) throw core::Error("rig options: " + problem);
 }
 
@@ -71,28 +71,28 @@ std::string Label(const core::Camera& camera, std::size_t index) {
 }  // namespace
 
 void RigOptions::Check() const {
-  Require(camera_count >= 1 && camera_count <= kMaxCameraCount,
+  RequireRigOption(camera_count >= 1 && camera_count <= kMaxCameraCount,
           "camera_count must be in [1, " + std::to_string(kMaxCameraCount) + "]");
-  Require(volume.size_m.allFinite() && (volume.size_m.array() > 0.0).all(), "volume sides must be positive");
-  Require(image_size.width_px > 0 && image_size.height_px > 0, "image size must be positive");
-  Require(IsFinite(horizontal_fov_deg) && horizontal_fov_deg > 1.0 && horizontal_fov_deg < 170.0,
+  RequireRigOption(volume.size_m.allFinite() && (volume.size_m.array() > 0.0).all(), "volume sides must be positive");
+  RequireRigOption(image_size.width_px > 0 && image_size.height_px > 0, "image size must be positive");
+  RequireRigOption(IsFinite(horizontal_fov_deg) && horizontal_fov_deg > 1.0 && horizontal_fov_deg < 170.0,
           "horizontal_fov_deg must be in (1, 170)");
-  Require(IsFinite(mount_distance_m) && mount_distance_m > 0.0, "mount_distance_m must be positive");
-  Require(IsFinite(mount_height_m), "mount_height_m must be finite");
-  Require(IsFinite(principal_point_offset_px) && principal_point_offset_px >= 0.0,
+  RequireRigOption(IsFinite(mount_distance_m) && mount_distance_m > 0.0, "mount_distance_m must be positive");
+  RequireRigOption(IsFinite(mount_height_m), "mount_height_m must be finite");
+  RequireRigOption(IsFinite(principal_point_offset_px) && principal_point_offset_px >= 0.0,
           "principal_point_offset_px must be >= 0");
-  Require(IsFinite(focal_jitter) && focal_jitter >= 0.0 && focal_jitter < 0.5, "focal_jitter must be in [0, 0.5)");
-  Require(IsFinite(k1_min) && IsFinite(k1_max) && k1_min <= k1_max, "k1 range is empty or not finite");
-  Require(IsFinite(k2_min) && IsFinite(k2_max) && k2_min <= k2_max, "k2 range is empty or not finite");
-  Require(IsFinite(k3_min) && IsFinite(k3_max) && k3_min <= k3_max, "k3 range is empty or not finite");
-  Require(IsFinite(tangential_min) && IsFinite(tangential_max) && tangential_min >= 0.0 &&
+  RequireRigOption(IsFinite(focal_jitter) && focal_jitter >= 0.0 && focal_jitter < 0.5, "focal_jitter must be in [0, 0.5)");
+  RequireRigOption(IsFinite(k1_min) && IsFinite(k1_max) && k1_min <= k1_max, "k1 range is empty or not finite");
+  RequireRigOption(IsFinite(k2_min) && IsFinite(k2_max) && k2_min <= k2_max, "k2 range is empty or not finite");
+  RequireRigOption(IsFinite(k3_min) && IsFinite(k3_max) && k3_min <= k3_max, "k3 range is empty or not finite");
+  RequireRigOption(IsFinite(tangential_min) && IsFinite(tangential_max) && tangential_min >= 0.0 &&
               tangential_min <= tangential_max,
           "tangential range must satisfy 0 <= min <= max");
-  Require(IsFinite(frame_rate_hz) && frame_rate_hz > 0.0, "frame_rate_hz must be positive");
-  Require(IsFinite(max_time_offset_s) && max_time_offset_s >= 0.0, "max_time_offset_s must be >= 0");
-  Require(IsFinite(placement_jitter_m) && placement_jitter_m >= 0.0 && placement_jitter_m < mount_distance_m,
+  RequireRigOption(IsFinite(frame_rate_hz) && frame_rate_hz > 0.0, "frame_rate_hz must be positive");
+  RequireRigOption(IsFinite(max_time_offset_s) && max_time_offset_s >= 0.0, "max_time_offset_s must be >= 0");
+  RequireRigOption(IsFinite(placement_jitter_m) && placement_jitter_m >= 0.0 && placement_jitter_m < mount_distance_m,
           "placement_jitter_m must be in [0, mount_distance_m)");
-  Require(IsFinite(roll_jitter_deg) && roll_jitter_deg >= 0.0 && roll_jitter_deg <= 45.0,
+  RequireRigOption(IsFinite(roll_jitter_deg) && roll_jitter_deg >= 0.0 && roll_jitter_deg <= 45.0,
           "roll_jitter_deg must be in [0, 45]");
 }
 
@@ -151,7 +151,7 @@ core::Rig GenerateRig(const RigOptions& options, std::uint64_t seed) {
                         " a lens that folds inside its image; narrow k1..k3 or the field of view");
     }
 
-    const double azimuth_rad = 2.0 * kPi * i / options.camera_count;
+    const double azimuth_rad = 2.0 * std::numbers::pi * i / options.camera_count;
     const Eigen::Vector3d mount_in_world(options.mount_distance_m * std::cos(azimuth_rad),
                                          options.mount_distance_m * std::sin(azimuth_rad), options.mount_height_m);
     const Eigen::Vector3d centre_in_world = mount_in_world + mount_jitter;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "opticap/core/error.h"
@@ -10,7 +11,6 @@
 namespace opticap::synthetic {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Squared distance between the point p and the segment a–b.
 double SquaredDistanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -54,7 +54,7 @@ double SquaredSegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& 
 // are `gap` apart.
 double DiscOverlapArea(double r1, double r2, double gap) {
   if (gap >= r1 + r2) return 0.0;
-  if (gap <= std::abs(r1 - r2)) return kPi * std::min(r1, r2) * std::min(r1, r2);
+  if (gap <= std::abs(r1 - r2)) return std::numbers::pi * std::min(r1, r2) * std::min(r1, r2);
   const double a1 = std::acos(std::clamp((gap * gap + r1 * r1 - r2 * r2) / (2.0 * gap * r1), -1.0, 1.0));
   const double a2 = std::acos(std::clamp((gap * gap + r2 * r2 - r1 * r1) / (2.0 * gap * r2), -1.0, 1.0));
   const double kite = std::sqrt(std::max(0.0, (-gap + r1 + r2) * (gap + r1 - r2) * (gap - r1 + r2) * (gap + r1 + r2)));
@@ -82,7 +82,7 @@ double CoveredFraction(const SightLine& target, std::span<const SightLine* const
   const double r = target.angular_radius;
   if (occluders.size() == 1) {
     const double gap = offset_of(*occluders[0]).norm();
-    return DiscOverlapArea(r, occluders[0]->angular_radius, gap) / (kPi * r * r);
+    return DiscOverlapArea(r, occluders[0]->angular_radius, gap) / (std::numbers::pi * r * r);
   }
   // Several occluders: count points of a sunflower pattern over the disc.
   constexpr int kPoints = 256;

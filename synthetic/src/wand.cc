@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include <Eigen/Core>
@@ -11,11 +12,10 @@
 namespace opticap::synthetic {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kLongestWand_m = 0.5;  // MakeWand3 and MakeWand5
 constexpr int kMaxFrameCount = 10'000'000;
 
-void Require(bool condition, const std::string& problem) {
+void RequireWandWaveOption(bool condition, const std::string& problem) {
   if (!condition) throw core::Error("wand wave options: " + problem);
 }
 
@@ -44,11 +44,11 @@ WaveShape DrawShape(SeededRandom& random) {
   shape.along_sign = random.Uniform() < 0.5 ? -1.0 : 1.0;
   shape.across_sign = random.Uniform() < 0.5 ? -1.0 : 1.0;
   shape.sweep_cycles = random.Uniform(7.5, 8.5);
-  shape.sweep_phase = random.Uniform(0.0, 2.0 * kPi);
+  shape.sweep_phase = random.Uniform(0.0, 2.0 * std::numbers::pi);
   shape.azimuth_turns = random.Uniform(2.5, 3.5) * (random.Uniform() < 0.5 ? -1.0 : 1.0);
-  shape.azimuth_phase = random.Uniform(0.0, 2.0 * kPi);
+  shape.azimuth_phase = random.Uniform(0.0, 2.0 * std::numbers::pi);
   shape.elevation_cycles = random.Uniform(4.5, 5.5);
-  shape.elevation_phase = random.Uniform(0.0, 2.0 * kPi);
+  shape.elevation_phase = random.Uniform(0.0, 2.0 * std::numbers::pi);
   return shape;
 }
 
@@ -61,9 +61,9 @@ WaveShape DrawShape(SeededRandom& random) {
 Eigen::Vector2d LanePosition(double k) {
   // Two terms of a triangle wave: nearly even speed along the lane, so that
   // the middle of a lane gets as many sweeps as its ends.
-  const double along = -(std::cos(kPi * k) + std::cos(3.0 * kPi * k) / 9.0) / (1.0 + 1.0 / 9.0);
+  const double along = -(std::cos(std::numbers::pi * k) + std::cos(3.0 * std::numbers::pi * k) / 9.0) / (1.0 + 1.0 / 9.0);
   const double u = std::clamp(k - 0.5, 0.0, kLanes - 1.0);
-  const double lane = u - std::sin(2.0 * kPi * u) / (2.0 * kPi);  // 0 .. kLanes - 1
+  const double lane = u - std::sin(2.0 * std::numbers::pi * u) / (2.0 * std::numbers::pi);  // 0 .. kLanes - 1
   const double across = -0.75 + 0.5 * lane;
   return {along, across};
 }
@@ -75,13 +75,13 @@ Wand MakeWand3() { return {{"wand1", "wand2", "wand3"}, {0.0, 0.12, 0.50}}; }
 Wand MakeWand5() { return {{"wand1", "wand2", "wand3", "wand4", "wand5"}, {0.0, 0.08, 0.20, 0.34, 0.50}}; }
 
 void WandWaveOptions::Check() const {
-  Require(frame_count >= 2 && frame_count <= kMaxFrameCount,
+  RequireWandWaveOption(frame_count >= 2 && frame_count <= kMaxFrameCount,
           "frame_count must be in [2, " + std::to_string(kMaxFrameCount) + "]");
-  Require(std::isfinite(rate_hz) && rate_hz > 0.0, "rate_hz must be positive");
-  Require(std::isfinite(inset_m) && inset_m >= 0.0, "inset_m must be >= 0");
-  Require(volume.size_m.allFinite(), "volume sides must be finite");
+  RequireWandWaveOption(std::isfinite(rate_hz) && rate_hz > 0.0, "rate_hz must be positive");
+  RequireWandWaveOption(std::isfinite(inset_m) && inset_m >= 0.0, "inset_m must be >= 0");
+  RequireWandWaveOption(volume.size_m.allFinite(), "volume sides must be finite");
   const double least_side = 2.0 * inset_m + kLongestWand_m + 0.1;
-  Require((volume.size_m.array() >= least_side).all(),
+  RequireWandWaveOption((volume.size_m.array() >= least_side).all(),
           "every volume side must be at least " + std::to_string(least_side) + " m (the wand plus the insets)");
 }
 
@@ -110,7 +110,7 @@ core::MarkerTrajectories WaveWand(const Wand& wand, const WandWaveOptions& optio
   core::MarkerTrajectories trajectories(wand.marker_names, options.frame_count, options.rate_hz);
   for (int frame = 0; frame < options.frame_count; ++frame) {
     const double s = static_cast<double>(frame) / (options.frame_count - 1);  // 0 .. 1 over the wave
-    const double turn = 2.0 * kPi * s;
+    const double turn = 2.0 * std::numbers::pi * s;
     const Eigen::Vector2d lane = LanePosition(kLanes * s);
     const int along_axis = shape.lanes_along_y ? 1 : 0;
     const int across_axis = 1 - along_axis;
@@ -121,7 +121,7 @@ core::MarkerTrajectories WaveWand(const Wand& wand, const WandWaveOptions& optio
     // The axis's elevation swings between straight down and straight up
     // (slowing to a stop at each, so the axis stays smooth) while its
     // azimuth turns steadily: over the wave it points every way.
-    const double elevation = 0.5 * kPi * std::sin(shape.elevation_cycles * turn + shape.elevation_phase);
+    const double elevation = 0.5 * std::numbers::pi * std::sin(shape.elevation_cycles * turn + shape.elevation_phase);
     const double azimuth = shape.azimuth_turns * turn + shape.azimuth_phase;
     const Eigen::Vector3d axis(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
                                std::sin(elevation));

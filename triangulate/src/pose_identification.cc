@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 
+#include "opticap/core/shortest_arc.h"
 #include "opticap/triangulate/min_cost_assignment.h"
 #include "opticap/triangulate/segment_placement.h"
 
@@ -200,7 +201,7 @@ double FitTrunk(const LabellingTemplate& t, std::span<const int> trunk, std::spa
 
 // The rotation turning direction `from` onto `to` by the shortest arc.
 Eigen::Matrix3d Align(const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
-  return Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix();
+  return core::ShortestArcRotation(from, to).toRotationMatrix();
 }
 
 double TurnAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {

@@ -26,7 +26,7 @@ constexpr double kContinuedAcceptFactor = 3.0;
 constexpr std::int64_t kCloseGapFrames = 5;
 constexpr int kMinDistances = 6;
 
-double Squared(double x) { return x * x; }
+double SquaredResidual(double x) { return x * x; }
 
 // The measured position of `marker` nearest before `frame` (searching at most
 // max_gap frames back), with a velocity (per frame) from the sample before it.
@@ -97,7 +97,7 @@ double ContinuityResidual2(const Eigen::Vector3d& predicted, const Eigen::Vector
   const double seconds = static_cast<double>(gap) / rate_hz;
   const double tolerance = kContinuityFloorM + kContinuityGrowthM * static_cast<double>(gap) +
                            0.5 * kMaxAccelerationMPerS2 * seconds * seconds;
-  return std::min(kMaxResidual2, Squared((predicted - observed).norm() / tolerance));
+  return std::min(kMaxResidual2, SquaredResidual((predicted - observed).norm() / tolerance));
 }
 
 // What LabelFitCost needs of a track, whatever the label: the frames it is
@@ -150,7 +150,7 @@ Fit FitCost(const LabellingWorkspace& workspace, const LabelPairModel& model, co
       if (q == nullptr || workspace.HolderAt(partner, f) == t) continue;
       const RobustStats& stats = model.Pair(marker, partner);
       const double spread = std::max(stats.sd, kPlainSpreadShare * stats.plain_sd) + kDistanceFloorM;
-      sum += std::min(kMaxResidual2, Squared(((p - *q).norm() - stats.median) / spread));
+      sum += std::min(kMaxResidual2, SquaredResidual(((p - *q).norm() - stats.median) / spread));
       weight += 1.0;
       ++fit.distances;
     }
