@@ -8,6 +8,7 @@ opticap_add_library(solve
     # one frame's inverse kinematics
     src/ik_options.cc
     src/quaternion_tangent.cc
+    src/ray_manifold.cc
     src/marker_cost.cc
     src/joint_priors.cc
     src/initial_pose.cc
@@ -29,6 +30,7 @@ opticap_add_test_support(opticap_solve_test_support SOURCES src/solve_test_suppo
   DEPS opticap::solve opticap::synthetic)
 
 opticap_add_test(solve skeleton_model_test SOURCES src/skeleton_model_test.cc DEPS opticap::solve)
+opticap_add_test(solve ray_manifold_test SOURCES src/ray_manifold_test.cc DEPS opticap::solve Ceres::ceres)
 opticap_add_test(solve cost_gradient_test SOURCES src/cost_gradient_test.cc
                  DEPS opticap::solve opticap_solve_test_support Ceres::ceres)
 opticap_add_test(solve pose_solver_test SOURCES src/pose_solver_test.cc

@@ -100,7 +100,7 @@ TEST_P(SolveRealTake, FitsEveryFrameWithinTheRmsGoal) {
 
 // The whole goal, which no take reaches yet (max 99 mm on 85_02, at RFWT, a
 // waist marker that moves 35 mm against the other three when the subject
-// bends; 48 mm on HDM_bd, at LSHO), disabled until they do.
+// bends; 47 mm on HDM_bd, at LSHO), disabled until they do.
 class SolveRealTakeNotYet : public ::testing::TestWithParam<RealTake> {};
 
 TEST_P(SolveRealTakeNotYet, DISABLED_FitsEveryMarkerWithinTheGoal) {

@@ -24,6 +24,7 @@
 #include "opticap/solve/subject_scale.h"
 #include "pose_solver_input.h"
 #include "quaternion_tangent.h"
+#include "ray_manifold.h"
 
 namespace opticap::solve {
 namespace {
@@ -82,22 +83,6 @@ struct MirrorPrior {
     residuals[0] = weight * (left[0] + right[0]);
     residuals[1] = weight * (left[1] - right[1]);
     residuals[2] = weight * (left[2] - right[2]);
-    return true;
-  }
-};
-
-// weight · |o0| · (o/|o| − o0/|o0|): a bone keeps its direction in its
-// parent's frame, its length free.
-struct DirectionPrior {
-  Eigen::Vector3d offset0;
-  double weight;
-
-  template <typename T>
-  bool operator()(const T* offset, T* residuals) const {
-    using std::sqrt;
-    const T length = sqrt(offset[0] * offset[0] + offset[1] * offset[1] + offset[2] * offset[2]);
-    const double length0 = offset0.norm();
-    for (int i = 0; i < 3; ++i) residuals[i] = weight * length0 * (offset[i] / length - offset0[i] / length0);
     return true;
   }
 };
@@ -196,24 +181,28 @@ core::BodyTemplate WithGeometry(const core::BodyTemplate& scaled, const SubjectG
   return subject;
 }
 
-// What the markers cannot settle, held where the scaled template has it
-// (sigma kGaugeSigmaM). A segment's frame can turn and, at the root, move
-// with its markers and children's offsets turning and moving alike, and
-// the poses making up for it; so:
+// What the markers cannot settle, held where the scaled template has it.
+// A segment's frame can turn and, at the root, move with its markers and
+// children's offsets turning and moving alike, and the poses making up for
+// it; so:
 // - the root's children's offsets keep their mean and net rotation
-//   (RootChildrenPrior);
+//   (RootChildrenPrior, sigma kGaugeSigmaM);
 // - every other bone keeps its direction in its parent's frame (the
-//   segment's long axis is the line to its child joint), its length free;
+//   segment's long axis is the line to its child joint): its offset moves
+//   on a RayManifold, its length alone free;
 // - where along its axis a hinge's joint lies: the component of its offset
-//   along the axis;
+//   along the axis (sigma kGaugeSigmaM);
 // - the offsets into and out of a segment that carries no marker (a lower
-//   back, a neck) are held whole: nothing on it says where its joints are.
+//   back, a neck) are held whole (constant): nothing on it says where its
+//   joints are.
 // A leaf segment turning about its hinge (a toe) is settled by its
-// markers' priors alone.
+// markers' priors alone. Holding directions and whole offsets exactly
+// rather than by stiff priors leaves the problem far better conditioned.
 constexpr double kGaugeSigmaM = 1e-4;
 
-void AddGaugePriors(const core::BodyTemplate& scaled, const SubjectGeometry& template_geometry,
-                    const SubjectCalibrationOptions& options, ceres::Problem& problem, SubjectGeometry& geometry) {
+void AddGaugeHolds(const core::BodyTemplate& scaled, const SubjectGeometry& template_geometry,
+                   const SubjectCalibrationOptions& options, RayManifold* ray_manifold, ceres::Problem& problem,
+                   SubjectGeometry& geometry) {
   const core::Skeleton& skeleton = scaled.skeleton;
   const double weight = options.noise_m / kGaugeSigmaM;
   std::vector<bool> has_markers(skeleton.JointCount(), false);
@@ -226,17 +215,18 @@ void AddGaugePriors(const core::BodyTemplate& scaled, const SubjectGeometry& tem
     if (!problem.HasParameterBlock(offset)) continue;
     const core::Joint& joint = skeleton.joint(j);
     const Eigen::Vector3d& offset0 = template_geometry.joint_offsets[j];
+    if (!has_markers[joint.parent] || !has_markers[j]) {
+      problem.SetParameterBlockConstant(offset);
+      continue;
+    }
     if (joint.parent == 0) {
       root_children.push_back(offset);
       root_children0.push_back(offset0);
     } else if (offset0.norm() > 0.0) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<DirectionPrior, 3, 3>(new DirectionPrior{offset0, weight}), nullptr, offset);
+      problem.SetManifold(offset, ray_manifold);
     }
     NearPrior prior{offset0, weight};
-    if (!has_markers[joint.parent] || !has_markers[j]) {
-      // held whole
-    } else if (joint.type == core::JointType::kHinge) {
+    if (joint.type == core::JointType::kHinge) {
       prior.projection = joint.axis_a * joint.axis_a.transpose();
     } else {
       continue;
@@ -370,12 +360,13 @@ SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::
         twin_offset);
   }
 
-  AddGaugePriors(scaled, template_geometry, options, problem, geometry);
+  RayManifold ray_manifold;
+  AddGaugeHolds(scaled, template_geometry, options, &ray_manifold, problem, geometry);
 
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   solver_options.max_num_iterations = options.max_iterations;
-  solver_options.function_tolerance = 1e-10;
+  solver_options.function_tolerance = 1e-7;
   solver_options.num_threads = options.ik.threads > 0 ? options.ik.threads
                                                       : static_cast<int>(std::thread::hardware_concurrency());
   solver_options.logging_type = ceres::SILENT;
