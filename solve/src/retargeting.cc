@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <string>
-
-#include <Eigen/SVD>
+#include <vector>
 
 #include "opticap/core/error.h"
 #include "opticap/core/forward_kinematics.h"
+#include "opticap/core/rotation_fit.h"
 #include "opticap/core/shortest_arc.h"
 
 namespace opticap::solve {
@@ -16,12 +16,12 @@ namespace {
 // directions; for a single pair the smallest rotation between them.
 Eigen::Quaterniond RotationBetween(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to) {
   if (from.size() == 1) return core::ShortestArcRotation(from[0], to[0]);
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < from.size(); ++i) covariance += to[i].normalized() * from[i].normalized().transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0) fix(2, 2) = -1.0;
-  return Eigen::Quaterniond(svd.matrixU() * fix * svd.matrixV().transpose()).normalized();
+  std::vector<Eigen::Vector3d> from_directions, to_directions;
+  for (std::size_t i = 0; i < from.size(); ++i) {
+    from_directions.push_back(from[i].normalized());
+    to_directions.push_back(to[i].normalized());
+  }
+  return core::RotationFit(from_directions, to_directions);
 }
 
 std::vector<int> MatchJoints(const core::Skeleton& a, const core::Skeleton& b, const JointMap& map) {

@@ -4,12 +4,12 @@
 #include <map>
 #include <string>
 
-#include <Eigen/SVD>
 #include <gtest/gtest.h>
 
 #include "opticap/core/body_template.h"
 #include "opticap/core/error.h"
 #include "opticap/core/forward_kinematics.h"
+#include "opticap/core/rotation_fit.h"
 #include "opticap/solve/subject_scale.h"
 #include "opticap/synthetic/procedural_motion.h"
 #include "opticap/synthetic/seeded_random.h"
@@ -78,17 +78,6 @@ Eigen::Vector3d HipMiddle(const core::Skeleton& skeleton) {
                 skeleton.joint(skeleton.FindJoint("RightUpLeg")).offset_in_parent);
 }
 
-// The proper rotation R minimising Σ |R · from_i − to_i|² (Kabsch, no
-// translation).
-Eigen::Matrix3d RotationAboutOrigin(const std::vector<Eigen::Vector3d>& from, const std::vector<Eigen::Vector3d>& to) {
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < from.size(); ++i) covariance += to[i] * from[i].transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0) fix(2, 2) = -1.0;
-  return svd.matrixU() * fix * svd.matrixV().transpose();
-}
-
 TEST(SubjectCalibrationTest, RecoversBonesAndMarkerOffsetsFromARangeOfMotion) {
   const core::BodyTemplate performer = PerformerUnlikeTheTemplate();
   const core::MarkerTrajectories take = RangeOfMotion(performer, 1200);
@@ -145,7 +134,7 @@ TEST(SubjectCalibrationTest, RecoversBonesAndMarkerOffsetsFromARangeOfMotion) {
       found_points.push_back(found_skeleton.joint(child).offset_in_parent - (joint == 0 ? hip_shift : Eigen::Vector3d::Zero()));
     }
     const Eigen::Matrix3d truth_from_found = joint == 0 ? Eigen::Matrix3d::Identity()
-                                                        : RotationAboutOrigin(found_points, truth_points);
+                                                        : core::RotationFit(found_points, truth_points).toRotationMatrix();
     for (std::size_t i = 0; i < markers.size(); ++i) {
       const double unaligned = (found_points[i] - truth_points[i]).norm();
       const double error = (truth_from_found * found_points[i] - truth_points[i]).norm();
