@@ -12,6 +12,7 @@ opticap_add_library(solve
     src/marker_cost.cc
     src/joint_priors.cc
     src/initial_pose.cc
+    src/joint_precision.cc
     src/pose_blocks.cc
     src/pose_solver.cc
     # a whole take
@@ -30,6 +31,8 @@ opticap_add_test_support(opticap_solve_test_support SOURCES src/solve_test_suppo
   DEPS opticap::solve opticap::synthetic)
 
 opticap_add_test(solve skeleton_model_test SOURCES src/skeleton_model_test.cc DEPS opticap::solve)
+opticap_add_test(solve joint_precision_test SOURCES src/joint_precision_test.cc
+                 DEPS opticap::solve opticap_solve_test_support)
 opticap_add_test(solve ray_manifold_test SOURCES src/ray_manifold_test.cc DEPS opticap::solve Ceres::ceres)
 opticap_add_test(solve cost_gradient_test SOURCES src/cost_gradient_test.cc
                  DEPS opticap::solve opticap_solve_test_support Ceres::ceres)
