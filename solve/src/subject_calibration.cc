@@ -110,22 +110,21 @@ std::vector<int> PickFrames(const SkeletonModel& model, const std::vector<std::p
     if (joint.parameter_count == 0) continue;
     for (int component = 0; component < joint.tangent_count; ++component) {
       if (joint.joint.type == core::JointType::kFreeRoot && component < 3) continue;  // where it stands
-      const auto value = [&](int index) {
+      // The degree of freedom's value in each solved frame, computed once.
+      std::vector<double> values(n);
+      for (int index = 0; index < n; ++index) {
         const double* block = solved[index].second.data() + joint.first_parameter;
         if (joint.joint.type != core::JointType::kFreeRoot && joint.joint.type != core::JointType::kBall) {
-          return block[component];
+          values[index] = block[component];
+          continue;
         }
         const Eigen::AngleAxisd rotation(JointRotation(joint.joint, block));
-        return (rotation.angle() * rotation.axis())[joint.joint.type == core::JointType::kFreeRoot ? component - 3
-                                                                                                  : component];
-      };
-      int lowest = 0, highest = 0;
-      for (int i = 1; i < n; ++i) {
-        if (value(i) < value(lowest)) lowest = i;
-        if (value(i) > value(highest)) highest = i;
+        values[index] = (rotation.angle() * rotation.axis())[joint.joint.type == core::JointType::kFreeRoot
+                                                                 ? component - 3
+                                                                 : component];
       }
-      pick(lowest);
-      pick(highest);
+      pick(static_cast<int>(std::min_element(values.begin(), values.end()) - values.begin()));
+      pick(static_cast<int>(std::max_element(values.begin(), values.end()) - values.begin()));
     }
   }
   if (static_cast<int>(picks.size()) > count) picks.resize(count);

@@ -5,14 +5,14 @@
 #include <cstring>
 #include <vector>
 
+#include "normal_cdf.h"
+
 namespace opticap::synthetic {
 namespace {
 
 constexpr int kQuantileBits = 16;
 constexpr std::size_t kQuantiles = std::size_t{1} << kQuantileBits;
 constexpr std::size_t kPoolPixels = std::size_t{1} << 17;
-
-double StandardNormalCdf(double z) { return 0.5 * std::erfc(-z * 0.70710678118654752440); }
 
 // table[i] = the grey level g with CDF(g - 0.5) <= (i + 0.5) / 65536 < CDF(g + 0.5),
 // for the level round(mean + sigma · n), clipped to [0, max_level].

@@ -5,10 +5,10 @@
 
 #include <Eigen/Core>
 
+#include "normal_cdf.h"
+
 namespace opticap::synthetic {
 namespace {
-
-double NormalCdf(double z) { return 0.5 * std::erfc(-z * 0.70710678118654752440); }
 
 template <typename Pixel>
 void AddSignalTo(const SignalPatch& patch, double full_well_electrons, SeededRandom* random, int max_level,
@@ -118,7 +118,8 @@ PsfKernel::PsfKernel(double sigma_px, int supersampling)
     const double offset = (j + 0.5) / supersampling - 0.5;
     double sum = 0.0;
     for (int k = -radius_px_; k <= radius_px_; ++k) {
-      const double w = NormalCdf((k + 0.5 - offset) / sigma_px) - NormalCdf((k - 0.5 - offset) / sigma_px);
+      const double w =
+          StandardNormalCdf((k + 0.5 - offset) / sigma_px) - StandardNormalCdf((k - 0.5 - offset) / sigma_px);
       weights[k + radius_px_] = w;
       sum += w;
     }
@@ -189,7 +190,7 @@ SubsampleKernel::SubsampleKernel(double sigma_px, int supersampling)
   double sum = 0.0;
   std::vector<double> weights(weights_.size());
   for (int k = -radius; k <= radius; ++k) {
-    weights[k + radius] = NormalCdf((k + 0.5) / sigma) - NormalCdf((k - 0.5) / sigma);
+    weights[k + radius] = StandardNormalCdf((k + 0.5) / sigma) - StandardNormalCdf((k - 0.5) / sigma);
     sum += weights[k + radius];
   }
   for (std::size_t k = 0; k < weights.size(); ++k) weights_[k] = static_cast<float>(weights[k] / sum);
