@@ -9,6 +9,7 @@
 
 #include "opticap/core/error.h"
 #include "opticap/solve/skeleton_data.h"
+#include "quaternion_tangent.h"
 
 namespace opticap::solve {
 namespace {
@@ -20,7 +21,8 @@ constexpr double kStep = 1e-6;  // radians or metres
 constexpr double kNullSingularValue = 1e-7;
 constexpr double kFreeMotion = 1e-6;
 
-// `parameters` with tangent coordinate `coordinate` of `joint` moved by `step`.
+// `parameters` with tangent coordinate `coordinate` of `joint` moved by
+// `step`: a quaternion block through the solver's own manifold.
 void Step(const ModelJoint& joint, int coordinate, double step, std::vector<double>& parameters) {
   double* block = parameters.data() + joint.first_parameter;
   const bool root = joint.joint.type == core::JointType::kFreeRoot;
@@ -30,13 +32,10 @@ void Step(const ModelJoint& joint, int coordinate, double step, std::vector<doub
   }
   if (root || joint.joint.type == core::JointType::kBall) {
     double* wxyz = root ? block + 3 : block;
-    const Eigen::Vector3d axis = Eigen::Vector3d::Unit(root ? coordinate - 3 : coordinate);
-    const Eigen::Quaterniond moved =
-        Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]) * Eigen::Quaterniond(Eigen::AngleAxisd(step, axis));
-    wxyz[0] = moved.w();
-    wxyz[1] = moved.x();
-    wxyz[2] = moved.y();
-    wxyz[3] = moved.z();
+    Eigen::Vector3d delta = Eigen::Vector3d::Zero();
+    delta[root ? coordinate - 3 : coordinate] = step;
+    const double before[4] = {wxyz[0], wxyz[1], wxyz[2], wxyz[3]};
+    JointQuaternionManifold().Plus(before, delta.data(), wxyz);
     return;
   }
   block[coordinate] += step;  // a hinge's or universal joint's angle
