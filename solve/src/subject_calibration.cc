@@ -224,12 +224,9 @@ void AddGaugeHolds(const core::BodyTemplate& scaled, const SubjectGeometry& temp
     } else if (offset0.norm() > 0.0) {
       problem.SetManifold(offset, ray_manifold);
     }
+    if (joint.type != core::JointType::kHinge) continue;
     NearPrior prior{offset0, weight};
-    if (joint.type == core::JointType::kHinge) {
-      prior.projection = joint.axis_a * joint.axis_a.transpose();
-    } else {
-      continue;
-    }
+    prior.projection = joint.axis_a * joint.axis_a.transpose();
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<NearPrior, 3, 3>(new NearPrior(prior)), nullptr, offset);
   }
   if (root_children.empty()) return;
