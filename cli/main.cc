@@ -36,7 +36,7 @@ constexpr Command kCommands[] = {
      "reconstruct --rig RIG --obs OBS --out TAKE.c3d [--markerset NAME|FILE] [--fill-gaps N]\n"
      "                               labelled 3D trajectories from 2D observations (see --help)"},
     {"solve", opticap::cli::RunSolve,
-     "solve TAKE.c3d --skeleton NAME|FILE --out TAKE.bvh [--report FILE.json] [--threads N]\n"
+     "solve TAKE.c3d --skeleton NAME|FILE --out TAKE.bvh [--report FILE.json] [--smooth W]\n"
      "                               joint rotations of a skeleton from a labelled take, as BVH (see --help)"},
 };
 

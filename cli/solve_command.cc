@@ -1,6 +1,6 @@
 // `opticap solve TAKE.c3d --skeleton NAME|FILE [--subject SUBJECT.toml |
 // --calibrate-frames A:B [--save-subject SUBJECT.toml]] --out TAKE.bvh
-// [--report FILE.json] [--fill-gaps N] [--filter-hz F] [--height M]
+// [--report FILE.json] [--fill-gaps N] [--filter-hz F] [--smooth W] [--height M]
 // [--threads N] [--euler ORDER] [--units m|cm|mm|in|NUMBER] [--up y|z]`:
 // labelled marker trajectories, gaps filled and low-pass filtered if asked
 // (triangulate/gap_filling.h, triangulate/trajectory_filter.h), to joint
@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -51,11 +52,13 @@ constexpr const char* kLabelHint = "label it first: opticap reconstruct ... --ma
 constexpr long long kMaxThreads = 1024;
 constexpr std::size_t kWorstMarkersShown = 3;
 constexpr long long kMaxGapFrames = 100000;
+// --smooth beyond this holds every joint still.
+constexpr double kMaxSmoothMmPerDeg = 1000.0;
 
 constexpr const char* kSolveHelp =
     "usage: opticap solve TAKE.c3d --skeleton NAME|FILE --out TAKE.bvh [--report FILE.json]\n"
     "                     [--subject SUBJECT.toml | --calibrate-frames A:B [--save-subject SUBJECT.toml]]\n"
-    "                     [--fill-gaps N] [--filter-hz F] [--height M] [--threads N]\n"
+    "                     [--fill-gaps N] [--filter-hz F] [--smooth W] [--height M] [--threads N]\n"
     "                     [--euler ORDER] [--units m|cm|mm|in|NUMBER] [--up y|z]\n"
     "\n"
     "Solves a labelled take (`opticap reconstruct ... --markerset NAME`) into the\n"
@@ -81,6 +84,12 @@ constexpr const char* kSolveHelp =
     "  --filter-hz F           then low-pass the trajectories at F Hz (zero-phase\n"
     "                          Butterworth; default 0: off). Residuals are then\n"
     "                          measured from the filtered markers.\n"
+    "  --smooth W              after solving, smooth the motion over the whole take\n"
+    "                          (forward and backward, no lag): a joint turning 1 deg\n"
+    "                          from one frame to the next costs what a marker W mm\n"
+    "                          off costs. Averages away the jitter of joints the\n"
+    "                          markers fix poorly; rounds off sharp motion. Try 0.6\n"
+    "                          (default 0: off).\n"
     "  --height M              a built-in skeleton's standing height in metres\n"
     "                          (default 1.75; 1.0 to 2.3)\n"
     "  --threads N             solver threads (default 0: one per core)\n"
@@ -138,6 +147,13 @@ struct SolveCommandOptions {
     if (const auto hz = command_line.Number("--filter-hz")) {
       if (*hz < 0.0) throw UsageError("solve: --filter-hz must be 0 (off) or a positive frequency");
       options.filter.cutoff_hz = *hz;  // checked against the take's rate once it is read
+    }
+    if (const auto smooth = command_line.Number("--smooth")) {
+      if (*smooth < 0.0 || *smooth > kMaxSmoothMmPerDeg) {
+        throw UsageError("solve: --smooth must be 0 (off) to " + std::to_string(static_cast<int>(kMaxSmoothMmPerDeg)) +
+                         " mm per degree");
+      }
+      options.ik.smoothing_m_per_rad = *smooth / 1000.0 * 180.0 / std::numbers::pi;
     }
     if (const auto height = command_line.Number("--height")) {
       if (!IsBuiltIn(options.skeleton)) throw UsageError("solve: --height applies to built-in skeletons only");
@@ -389,6 +405,7 @@ nlohmann::ordered_json ReportJson(const solve::TakeSolveReport& report, const so
   out["frames_solved"] = report.frames_solved;
   out["frames_interpolated"] = report.frames_interpolated;
   out["cold_starts"] = report.cold_starts;
+  out["smoothing_sweeps"] = report.smoothing_sweeps;
   out["threads"] = report.threads;
   out["time_s"] = report.seconds;
   out["rms_mm"] = report.rms_m * 1000.0;
@@ -447,6 +464,10 @@ void PrintSummary(const SolveCommandOptions& options, const core::BodyTemplate& 
               model.MarkerCount(), binding.BoundCount());
   std::printf("frames:         %d solved, %d interpolated (too few markers), %d cold starts\n", report.frames_solved,
               report.frames_interpolated, report.cold_starts);
+  if (report.smoothing_sweeps > 0) {
+    std::printf("smoothing:      %.2f mm per degree, %d sweeps\n",
+                options.ik.smoothing_m_per_rad * 1000.0 * std::numbers::pi / 180.0, report.smoothing_sweeps);
+  }
   std::printf("residual:       %.3f mm RMS, %.3f mm max\n", report.rms_m * 1000.0, report.max_m * 1000.0);
   std::printf("worst markers:  %s\n", WorstMarkers(report).c_str());
   if (!report.missing_markers.empty()) {
@@ -467,7 +488,7 @@ int RunSolve(const std::vector<std::string>& args) {
   const CommandLine command_line("solve", args,
                                  {"--skeleton", "--out", "--report", "--height", "--threads", "--euler", "--units",
                                   "--up", "--subject", "--calibrate-frames", "--save-subject", "--fill-gaps",
-                                  "--filter-hz"},
+                                  "--filter-hz", "--smooth"},
                                  {"--help"});
   if (command_line.Has("--help")) {
     std::cout << kSolveHelp;

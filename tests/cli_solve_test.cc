@@ -428,6 +428,8 @@ TEST_F(CliSolveTest, BadOptionValuesAreUsageErrors) {
       {{"--fill-gaps", "-1"}, "--fill-gaps must be in 0..100000"},
       {{"--filter-hz", "-3"}, "--filter-hz must be 0 (off) or a positive frequency"},
       {{"--filter-hz", "nan"}, "option '--filter-hz' needs a number, got 'nan'"},
+      {{"--smooth", "-0.5"}, "--smooth must be 0 (off) to 1000 mm per degree"},
+      {{"--smooth", "inf"}, "option '--smooth' needs a number, got 'inf'"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(::testing::PrintToString(c.args));
@@ -478,6 +480,21 @@ TEST_F(CliSolveTest, GapsAreFilledAndTheTakeFilteredWhenAsked) {
   EXPECT_LT(difference.max_m, 0.004) << "worst joint " << difference.worst_joint;
   std::printf("filled and filtered at 12 Hz, against the truth: max error %.2f mm (%s)\n", difference.max_m * 1000.0,
               difference.worst_joint.c_str());
+}
+
+// --smooth sweeps the solved motion; the summary and the report say so,
+// and the motion stays on the truth.
+TEST_F(CliSolveTest, TheMotionIsSmoothedWhenAsked) {
+  const fs::path bvh = *folder_ / "smooth.bvh";
+  const fs::path report_path = *folder_ / "smooth.json";
+  const CommandResult result = Solve(TakePath(), {"--smooth", "0.6", "--report", report_path.string()}, bvh);
+  ASSERT_EQ(result.exit_status, 0) << result.err;
+  EXPECT_TRUE(Holds(result.out, "smoothing:      0.60 mm per degree, 10 sweeps")) << result.out;
+  EXPECT_EQ(ReadJson(report_path)["smoothing_sweeps"], 10);
+  const TrackDifference difference = Difference(TruthTrack(), JointTrackOfBvh(bvh, {0.01, io::BvhUpAxis::kY}), {"Neck1"});
+  EXPECT_LT(difference.max_m, 0.004) << "worst joint " << difference.worst_joint;
+  std::printf("smoothed at 0.6 mm per degree, against the truth: max error %.2f mm (%s)\n",
+              difference.max_m * 1000.0, difference.worst_joint.c_str());
 }
 
 // A taller built-in subject than the take's: still solved, with the larger

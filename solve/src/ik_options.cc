@@ -30,6 +30,8 @@ void IkOptions::Check() const {
   CheckPositive(loss_scale_m, "loss_scale_m");
   CheckNonNegative(smoothness_m_per_rad, "smoothness_m_per_rad");
   CheckNonNegative(smoothness_m_per_m, "smoothness_m_per_m");
+  CheckNonNegative(smoothing_m_per_rad, "smoothing_m_per_rad");
+  CheckAtLeast(smoothing_sweeps, 1, "smoothing_sweeps");
   CheckNonNegative(rest_m_per_rad, "rest_m_per_rad");
   CheckNonNegative(limit_m_per_rad, "limit_m_per_rad");
   CheckAtLeast(max_iterations, 1, "max_iterations");

@@ -100,7 +100,8 @@ PoseSolver::PoseSolver(const SkeletonModel& model, const IkOptions& options) {
 
 PoseSolver::~PoseSolver() = default;
 
-PoseFit PoseSolver::Solve(const FrameMarkers& markers, bool warm_start, std::vector<double>& parameters) {
+PoseFit PoseSolver::Solve(const FrameMarkers& markers, bool warm_start, std::vector<double>& parameters,
+                          double smoothness_scale) {
   Problem& p = *problem_;
   const SkeletonModel& model = p.model;
   if (static_cast<int>(markers.marker_in_world.size()) != model.MarkerCount() ||
@@ -122,7 +123,7 @@ PoseFit PoseSolver::Solve(const FrameMarkers& markers, bool warm_start, std::vec
   if (warm_start) {
     std::copy(parameters.begin(), parameters.end(), p.parameters.begin());
     p.input.previous_parameters = parameters;
-    p.input.smoothness_weight = 1.0;
+    p.input.smoothness_weight = smoothness_scale;
     p.solver_options.max_num_iterations = p.options.max_iterations;
   } else {
     // Copied into place: the problem's blocks point into p.parameters.

@@ -155,6 +155,62 @@ TEST(TakeSolverTest, FilteringPerfectMarkersCostsTheMotionLittle) {
   EXPECT_LT(errors.rms_position_m, 0.5e-3);
 }
 
+// `opticap solve --smooth 0.6`: a joint turning 1 degree between frames
+// costs what a marker 0.6 mm off costs.
+constexpr double kSmoothingMPerRad = 0.6e-3 / kDeg;
+
+IkOptions Smoothing() {
+  IkOptions options;
+  options.smoothing_m_per_rad = kSmoothingMPerRad;
+  return options;
+}
+
+TEST(TakeSolverTest, SmoothingAveragesAwayTheNoiseOfPoorlyFixedJoints) {
+  SolvedWalk walk = SolveWalk({synthetic::MotionKind::kWalk, 240, 0.001, 0.05, 3});
+  const core::Skeleton& skeleton = walk.take.subject.skeleton;
+  const ComparedJoints compared = DeterminedJointsOfCmuSkeleton(skeleton);
+  const SkeletonModel model(walk.take.subject);
+  const MotionErrors raw = CompareMotions(skeleton, walk.take.truth, walk.solution.motion, compared);
+
+  const TakeSolution smoothed = SolveTake(model, walk.take.markers, Smoothing());
+  const MotionErrors errors = CompareMotions(skeleton, walk.take.truth, smoothed.motion, compared);
+  PrintErrors("walk, 1 mm noise, 5 % missing, smoothed", skeleton, errors);
+  EXPECT_EQ(smoothed.report.smoothing_sweeps, IkOptions{}.smoothing_sweeps);
+  // The clavicles, toes and hands, which one marker each turns, lose most
+  // of their frame-to-frame noise; the markers' residual hardly grows.
+  EXPECT_LT(errors.rms_position_m, 0.75 * raw.rms_position_m);
+  EXPECT_LT(errors.rms_local_angle_rad, 0.6 * raw.rms_local_angle_rad);
+  EXPECT_LT(errors.max_position_m, 0.7 * raw.max_position_m);
+  EXPECT_LT(errors.max_local_angle_rad, 0.5 * raw.max_local_angle_rad);
+  EXPECT_LT(smoothed.report.rms_m, 1.1 * walk.solution.report.rms_m);
+
+  // Filled, filtered and smoothed: on this take the position maximum falls
+  // within the goal and the angle maximum (an upper arm below a clavicle
+  // whose one marker is missing for two frames) just above it. Over noise
+  // seeds 1 to 6 the maxima span 4.3–6.2 mm and 3.2–4.8 degrees.
+  FillAndFilter(model, kFilterHz, walk.take.markers);
+  const TakeSolution all = SolveTake(model, walk.take.markers, Smoothing());
+  const MotionErrors all_errors = CompareMotions(skeleton, walk.take.truth, all.motion, compared);
+  PrintErrors("the same, gaps filled, filtered at 12 Hz and smoothed", skeleton, all_errors);
+  EXPECT_LT(all_errors.max_position_m, 5e-3);
+  EXPECT_LT(all_errors.max_local_angle_rad, 3.5 * kDeg);
+  EXPECT_LT(all_errors.rms_local_angle_rad, 1.0 * kDeg);
+}
+
+TEST(TakeSolverTest, SmoothingPerfectMarkersCostsTheMotionLittle) {
+  const SolvedWalk walk = SolveWalk({synthetic::MotionKind::kWalk, 240});
+  const core::Skeleton& skeleton = walk.take.subject.skeleton;
+  const TakeSolution smoothed = SolveTake(SkeletonModel(walk.take.subject), walk.take.markers, Smoothing());
+  const MotionErrors errors =
+      CompareMotions(skeleton, walk.take.truth, smoothed.motion, DeterminedJointsOfCmuSkeleton(skeleton));
+  PrintErrors("walk, perfect markers, smoothed", skeleton, errors);
+  // What smoothing takes from the motion itself: the toes' snap at toe off.
+  EXPECT_LT(errors.max_local_angle_rad, 3.0 * kDeg);
+  EXPECT_LT(errors.max_position_m, 3e-3);
+  EXPECT_LT(errors.rms_position_m, 0.2e-3);
+  EXPECT_LT(errors.rms_local_angle_rad, 0.2 * kDeg);
+}
+
 TEST(TakeSolverTest, ASwappedPairOfMarkersHardlyMovesTheJoints) {
   const SyntheticTakeOptions options{synthetic::MotionKind::kWalk, 120};
   const SolvedWalk clean = SolveWalk(options);
@@ -181,6 +237,12 @@ TEST(TakeSolverTest, TheMotionDoesNotDependOnTheThreadCount) {
   const TakeSolution three = SolveTake(model, take.markers, options);
   EXPECT_EQ(three.report.threads, 3);
   EXPECT_EQ(one.parameters, three.parameters);
+  options.smoothing_m_per_rad = kSmoothingMPerRad;
+  const TakeSolution smoothed_three = SolveTake(model, take.markers, options);
+  options.threads = 1;
+  const TakeSolution smoothed_one = SolveTake(model, take.markers, options);
+  EXPECT_EQ(smoothed_one.parameters, smoothed_three.parameters);
+  EXPECT_NE(smoothed_one.parameters, one.parameters);
   // Every chunk starts cold in its warm-up frames (the first one after its
   // own first frame), which the report does not count.
   EXPECT_EQ(one.report.cold_starts, 0);
@@ -254,6 +316,8 @@ TEST(IkOptionsTest, OptionsOutOfRangeAreErrorsNamingThem) {
   const std::vector<Case> cases = {
       {[](IkOptions& o) { o.loss_scale_m = 0.0; }, "loss_scale_m"},
       {[](IkOptions& o) { o.smoothness_m_per_rad = -1.0; }, "smoothness_m_per_rad"},
+      {[](IkOptions& o) { o.smoothing_m_per_rad = -0.01; }, "smoothing_m_per_rad"},
+      {[](IkOptions& o) { o.smoothing_sweeps = 0; }, "smoothing_sweeps"},
       {[](IkOptions& o) { o.limit_m_per_rad = std::numeric_limits<double>::quiet_NaN(); }, "limit_m_per_rad"},
       {[](IkOptions& o) { o.chunk_frames = 0; }, "chunk_frames"},
       {[](IkOptions& o) { o.warmup_frames = -1; }, "warmup_frames"},

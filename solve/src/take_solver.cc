@@ -68,6 +68,16 @@ std::vector<int> ChunkFrameOrder(int begin, int end, int cold_start_frame) {
   return order;
 }
 
+// Writes a solved frame's fit into the report and the marker errors.
+void RecordFit(const PoseFit& fit, const PoseSolver& solver, FrameSolveReport& report,
+               std::vector<double>& marker_errors) {
+  report.rms_m = fit.rms_m;
+  report.max_m = fit.max_m;
+  report.iterations += fit.iterations;
+  report.converged = fit.converged;
+  marker_errors = solver.MarkerErrors();
+}
+
 // The frames [begin, end) of one chunk, solved after their warm-up
 // (ChunkFrameOrder). Writes only its own frames.
 void SolveChunk(const SkeletonModel& model, const core::MarkerTrajectories& take, const MarkerBinding& binding,
@@ -103,13 +113,78 @@ void SolveChunk(const SkeletonModel& model, const core::MarkerTrajectories& take
     FrameSolveReport& report = solution.report.frames[frame];
     report.outcome = FrameOutcome::kSolved;
     report.markers_seen = markers.SeenCount();
-    report.rms_m = fit.rms_m;
-    report.max_m = fit.max_m;
-    report.iterations = fit.iterations;
     report.cold_start = fit.cold_start;
-    report.converged = fit.converged;
+    RecordFit(fit, solver, report, marker_errors[frame]);
     solution.parameters[frame] = parameters;
-    marker_errors[frame] = solver.MarkerErrors();
+  }
+}
+
+// Runs work(solver, chunk) for every chunk index below chunk_count on
+// `threads` threads, each with its own PoseSolver of `options`; rethrows the
+// first failure once every thread has stopped.
+template <typename Work>
+void ForEachChunk(const SkeletonModel& model, const IkOptions& options, int chunk_count, int threads,
+                  const Work& work) {
+  std::atomic<int> next_chunk{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  const auto run = [&] {
+    try {
+      PoseSolver solver(model, options);
+      for (int chunk = next_chunk++; chunk < chunk_count; chunk = next_chunk++) work(solver, chunk);
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      next_chunk = chunk_count;
+    }
+  };
+  if (threads == 1) {
+    run();
+  } else {
+    std::vector<std::thread> pool;
+    for (int i = 0; i < threads; ++i) pool.emplace_back(run);
+    for (std::thread& thread : pool) thread.join();
+  }
+  if (failure) std::rethrow_exception(failure);
+}
+
+// One sweep of the two-sided smoothing (IkOptions::smoothing_m_per_rad)
+// over the frames [begin, end) of one chunk, forward or backward: each
+// solved frame is solved again from, and pulled toward, the midpoint of its
+// neighbours (at the take's ends, its one neighbour, at half the cost: the
+// gradient of Σ_t ½ (w · |change from t−1 to t|)² with respect to one
+// frame). Neighbours within the chunk are read as this sweep leaves them,
+// those outside it from `before` (the motion before the sweep), so that the
+// result does not depend on the order in which chunks run. Writes only its
+// own frames.
+void SmoothChunk(const SkeletonModel& model, const core::MarkerTrajectories& take, const MarkerBinding& binding,
+                 int begin, int end, bool forward, const std::vector<std::vector<double>>& before,
+                 PoseSolver& solver, TakeSolution& solution, std::vector<std::vector<double>>& marker_errors) {
+  const int frame_count = static_cast<int>(before.size());
+  const auto neighbour = [&](int frame) -> const std::vector<double>& {
+    return frame >= begin && frame < end ? solution.parameters[frame] : before[frame];
+  };
+  FrameMarkers markers(model.MarkerCount());
+  std::vector<double> parameters;
+  for (int step = 0; step < end - begin; ++step) {
+    const int frame = forward ? begin + step : end - 1 - step;
+    FrameSolveReport& report = solution.report.frames[frame];
+    const bool has_previous = frame > 0;
+    const bool has_next = frame + 1 < frame_count;
+    if (report.outcome != FrameOutcome::kSolved || (!has_previous && !has_next)) continue;
+    // The pull toward the midpoint stands for the two changes, to the frame
+    // before and to the frame after: √2 times one change's weight.
+    double scale = 1.0;
+    if (has_previous && has_next) {
+      parameters = InterpolatedParameters(model, neighbour(frame - 1), neighbour(frame + 1), 0.5);
+      scale = std::sqrt(2.0);
+    } else {
+      parameters = neighbour(has_previous ? frame - 1 : frame + 1);
+    }
+    FrameMarkersOf(take, binding, frame, markers);
+    const PoseFit fit = solver.Solve(markers, /*warm_start=*/true, parameters, scale);
+    solution.parameters[frame] = parameters;
+    RecordFit(fit, solver, report, marker_errors[frame]);
   }
 }
 
@@ -192,33 +267,26 @@ TakeSolution SolveTake(const SkeletonModel& model, const core::MarkerTrajectorie
   threads = std::clamp(threads, 1, chunk_count);
   solution.report.threads = threads;
 
-  std::atomic<int> next_chunk{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  const auto work = [&] {
-    try {
-      PoseSolver solver(model, options);
-      for (int chunk = next_chunk++; chunk < chunk_count; chunk = next_chunk++) {
-        const int begin = chunk * options.chunk_frames;
-        const int end = std::min(frame_count, begin + options.chunk_frames);
-        SolveChunk(model, take, binding, options, begin, end, solver, solution, marker_errors);
-      }
-    } catch (...) {
-      const std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      next_chunk = chunk_count;
-    }
-  };
-  if (threads == 1) {
-    work();
-  } else {
-    std::vector<std::thread> pool;
-    for (int i = 0; i < threads; ++i) pool.emplace_back(work);
-    for (std::thread& thread : pool) thread.join();
-  }
-  if (failure) std::rethrow_exception(failure);
-
+  ForEachChunk(model, options, chunk_count, threads, [&](PoseSolver& solver, int chunk) {
+    const int begin = chunk * options.chunk_frames;
+    SolveChunk(model, take, binding, options, begin, std::min(frame_count, begin + options.chunk_frames), solver,
+               solution, marker_errors);
+  });
   InterpolateUnsolved(model, solution);
+  if (options.smoothing_m_per_rad > 0.0) {
+    IkOptions smoothing = options;
+    smoothing.smoothness_m_per_rad = options.smoothing_m_per_rad;
+    for (int sweep = 0; sweep < options.smoothing_sweeps; ++sweep) {
+      const std::vector<std::vector<double>> before = solution.parameters;
+      ForEachChunk(model, smoothing, chunk_count, threads, [&](PoseSolver& solver, int chunk) {
+        const int begin = chunk * options.chunk_frames;
+        SmoothChunk(model, take, binding, begin, std::min(frame_count, begin + options.chunk_frames),
+                    /*forward=*/sweep % 2 == 0, before, solver, solution, marker_errors);
+      });
+      InterpolateUnsolved(model, solution);
+    }
+    solution.report.smoothing_sweeps = options.smoothing_sweeps;
+  }
   Summarise(model, marker_errors, solution.report);
   solution.motion.rate_hz = take.RateHz();
   solution.motion.frames.reserve(frame_count);

@@ -14,6 +14,19 @@ struct IkOptions {
   // and of the root moving, per metre.
   double smoothness_m_per_rad = 0.004;
   double smoothness_m_per_m = 0.004;
+  // Two-sided smoothing after the take is solved (take_solver.h; 0: off):
+  // the cost of a joint's rotation differing from the midpoint of its
+  // neighbouring frames' rotations, per radian. The solved motion is swept
+  // smoothing_sweeps times, forward and backward, each frame solved again
+  // toward the midpoint of its neighbours; the sweeps settle on the motion
+  // that minimises the markers' and priors' cost plus
+  // Σ_t ½ (smoothing_m_per_rad · |rotation change from frame t−1 to t|)².
+  // Where the markers fix a joint well it barely moves; where they fix it
+  // poorly (a clavicle, a toe, a hand with one marker) its frame-to-frame
+  // noise is averaged away. It rounds off motion sharper than its reach, so
+  // it is off by default.
+  double smoothing_m_per_rad = 0.0;
+  int smoothing_sweeps = 10;
   // Faint pull toward the reference pose, per radian: settles what the
   // markers leave free (skeleton_model.h, joint_priors.h).
   double rest_m_per_rad = 0.0005;

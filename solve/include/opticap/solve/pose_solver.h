@@ -42,9 +42,12 @@ class PoseSolver {
   PoseSolver& operator=(const PoseSolver&) = delete;
 
   // Solves the frame into `parameters` (which, for a warm start, hold the
-  // previous frame's pose). Throws core::Error when the sizes do not match
-  // the model or a warm start has no parameters.
-  PoseFit Solve(const FrameMarkers& markers, bool warm_start, std::vector<double>& parameters);
+  // previous frame's pose: where it starts and what the smoothness pulls
+  // toward, with the smoothness weights times `smoothness_scale`). Throws
+  // core::Error when the sizes do not match the model or a warm start has
+  // no parameters.
+  PoseFit Solve(const FrameMarkers& markers, bool warm_start, std::vector<double>& parameters,
+                double smoothness_scale = 1.0);
 
   // After Solve: per model marker, the distance from where the model puts
   // it to where it was seen (metres); NaN for a marker not seen.

@@ -12,6 +12,14 @@
 // so that the first frame, too, is warm-started. A warm-up whose cold start
 // fits poorly (IkOptions::poor_cold_start_rms_m) starts from a nearby frame
 // whose cold start fits.
+//
+// With IkOptions::smoothing_m_per_rad set, the solved motion is then swept
+// forward and backward (smoothing_sweeps times), each solved frame solved
+// again toward the midpoint of its neighbours: a smoother over the whole
+// take rather than a pull toward the past, so it does not lag. Chunks read
+// their neighbours' frames as the previous sweep left them, so this too is
+// the same for any number of threads. Residuals are then the smoothed
+// motion's.
 
 #include <string>
 #include <vector>
@@ -34,9 +42,9 @@ struct FrameSolveReport {
   int markers_seen = 0;
   double rms_m = 0.0;  // solved frames: marker residual RMS and max
   double max_m = 0.0;
-  int iterations = 0;
+  int iterations = 0;  // Levenberg–Marquardt's, the smoothing sweeps' included
   bool cold_start = false;
-  bool converged = false;
+  bool converged = false;  // the last solve stopped on a tolerance
 };
 
 struct MarkerSolveReport {
@@ -53,6 +61,7 @@ struct TakeSolveReport {
   int frames_solved = 0;
   int frames_interpolated = 0;
   int cold_starts = 0;
+  int smoothing_sweeps = 0;  // sweeps of the two-sided smoothing run (0: off)
   double rms_m = 0.0;  // over every seen sample of every solved frame
   double max_m = 0.0;
   double seconds = 0.0;  // wall time of the solve
