@@ -1,8 +1,11 @@
 #include "opticap/solve/subject_calibration.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -73,6 +76,15 @@ std::map<std::string, double> BoneLengths(const core::Skeleton& skeleton) {
   return lengths;
 }
 
+// The points less their centroid.
+std::vector<Eigen::Vector3d> Centred(std::vector<Eigen::Vector3d> points) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& point : points) centroid += point;
+  centroid /= static_cast<double>(points.size());
+  for (Eigen::Vector3d& point : points) point -= centroid;
+  return points;
+}
+
 Eigen::Vector3d HipMiddle(const core::Skeleton& skeleton) {
   return 0.5 * (skeleton.joint(skeleton.FindJoint("LeftUpLeg")).offset_in_parent +
                 skeleton.joint(skeleton.FindJoint("RightUpLeg")).offset_in_parent);
@@ -108,10 +120,19 @@ TEST(SubjectCalibrationTest, RecoversBonesAndMarkerOffsetsFromARangeOfMotion) {
   // of the hip joints, since where the root's origin lies is the priors'
   // choice too.
   // The trunk, head and hand segments (Spine, Spine1, Head, *Hand) are
-  // scored apart: they do not reach the goal yet (docs/ACCURACY.md). Their
-  // frames are held by the priors alone in directions the markers leave
-  // free, and the markers' random offsets from the template there stay.
+  // scored apart (docs/ACCURACY.md). The take does not tell where their
+  // origins lie among their markers: Spine, Spine1 and Head hang between
+  // joints that carry no marker (LowerBack, Neck, Neck1), whose turns move
+  // the origin about without moving a marker, and a hand's one marker says
+  // little of which way its frame is turned. The calibrated subject fits
+  // the take to 0.02 mm RMS with STRN 6 mm from the truth in its joint. The
+  // priors keep those origins where the template has them, so the markers'
+  // offsets from the template there stay in the offsets. What the markers
+  // do fix is scored instead: the shape of each such segment's markers
+  // (rotation and translation removed), and how far a hand's marker lies
+  // from the wrist.
   double worst_marker_m = 0.0, worst_unaligned_m = 0.0, worst_trunk_m = 0.0;
+  double worst_shape_m = 0.0, worst_reach_m = 0.0;
   std::string worst_marker, worst_trunk_marker;
   const auto in_trunk = [&performer](int joint) {
     const std::string& name = performer.skeleton.joint(joint).name;
@@ -135,6 +156,19 @@ TEST(SubjectCalibrationTest, RecoversBonesAndMarkerOffsetsFromARangeOfMotion) {
     }
     const Eigen::Matrix3d truth_from_found = joint == 0 ? Eigen::Matrix3d::Identity()
                                                         : core::RotationFit(found_points, truth_points).toRotationMatrix();
+    if (in_trunk(joint)) {
+      const std::size_t count = markers.size();
+      if (count == 1) {
+        worst_reach_m = std::max(worst_reach_m, std::abs(found_points[0].norm() - truth_points[0].norm()));
+      } else {
+        const std::vector<Eigen::Vector3d> truth_shape = Centred({truth_points.begin(), truth_points.begin() + count});
+        const std::vector<Eigen::Vector3d> found_shape = Centred({found_points.begin(), found_points.begin() + count});
+        const Eigen::Quaterniond turn = core::RotationFit(found_shape, truth_shape);
+        for (std::size_t i = 0; i < count; ++i) {
+          worst_shape_m = std::max(worst_shape_m, (turn * found_shape[i] - truth_shape[i]).norm());
+        }
+      }
+    }
     for (std::size_t i = 0; i < markers.size(); ++i) {
       const double unaligned = (found_points[i] - truth_points[i]).norm();
       const double error = (truth_from_found * found_points[i] - truth_points[i]).norm();
@@ -155,7 +189,12 @@ TEST(SubjectCalibrationTest, RecoversBonesAndMarkerOffsetsFromARangeOfMotion) {
       "turning the frames\n",
       worst_marker_m * 1e3, worst_marker.c_str(), worst_trunk_m * 1e3, worst_trunk_marker.c_str(),
       worst_unaligned_m * 1e3);
+  std::printf("trunk, head and hands, what the markers fix: shape of a segment's markers %.4f mm, a hand marker's "
+              "distance from the wrist %.2f mm\n",
+              worst_shape_m * 1e3, worst_reach_m * 1e3);
   EXPECT_LT(worst_marker_m, 0.003);
+  EXPECT_LT(worst_shape_m, 0.001);
+  EXPECT_LT(worst_reach_m, 0.001);
   EXPECT_LT(report.rms_after_m, 0.5e-3);
 }
 
