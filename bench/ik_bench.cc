@@ -9,6 +9,7 @@
 //
 // usage: ik_bench [--benchmark_*]
 
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -88,9 +89,23 @@ void BM_SolveTake(benchmark::State& state) {
                                                   benchmark::Counter::kIsRate);
 }
 
+// The same take smoothed (`opticap solve --smooth 0.6`, 10 sweeps) on one
+// thread: what the sweeps cost beside BM_SolveTake/threads:1.
+void BM_SolveTakeSmoothed(benchmark::State& state) {
+  const Walk& walk = TheWalk();
+  solve::IkOptions options;
+  options.threads = 1;
+  options.chunk_frames = 60;
+  options.smoothing_m_per_rad = 0.6e-3 * 180.0 / std::numbers::pi;
+  for (auto _ : state) benchmark::DoNotOptimize(solve::SolveTake(walk.model, walk.take, options));
+  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations() * walk.take.FrameCount()),
+                                                  benchmark::Counter::kIsRate);
+}
+
 BENCHMARK(BM_WarmStartFrame)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ColdStartFrame)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SolveTake)->ArgName("threads")->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SolveTakeSmoothed)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
@@ -99,5 +114,6 @@ int main(int argc, char** argv) {
   opticap::bench::BaselineRatioReporter reporter;
   reporter.AddRatio("BM_WarmStartFrame", "BM_ColdStartFrame", "at least 1000 frames/s warm");
   reporter.AddRatio("BM_SolveTake/threads:2/real_time", "BM_SolveTake/threads:1/real_time");
+  reporter.AddRatio("BM_SolveTakeSmoothed/real_time", "BM_SolveTake/threads:1/real_time");
   return opticap::bench::RunWithRatios(argc, argv, reporter);
 }
