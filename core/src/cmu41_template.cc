@@ -162,7 +162,11 @@ std::vector<JointTemplate> TrunkTemplate() {
 std::vector<JointTemplate> LeftArmTemplate() {
   const EulerOrder yzx = EulerOrder::kYZX;
   return {
-      Ball("LeftShoulder", "Spine1", {0.02, 0.0, 1.40}, yzx, {-15, 15}, {-30, 10}, {-25, 15}),
+      // The shoulder girdle: the clavicle and the scapula, which carries the
+      // acromion marker and tilts on the thorax as the arm rises. Its turn
+      // about its own long axis (x) reaches ±35°, beyond the clavicle's
+      // alone; much wider, and it stands in for the upper arm's turn.
+      Ball("LeftShoulder", "Spine1", {0.02, 0.0, 1.40}, yzx, {-35, 35}, {-30, 10}, {-25, 15}),
       Ball("LeftArm", "LeftShoulder", {0.18, 0.0, 1.42}, yzx, {-80, 80}, {-95, 95}, {-85, 45}),
       // The forearm turns about its own long axis (pronation, the radius
       // crossing the ulna) independently of the elbow's plane: the wrist bar
