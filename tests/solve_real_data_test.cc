@@ -92,7 +92,8 @@ TEST_P(SolveRealTake, FitsEveryFrameWithinTheRmsGoal) {
   if (GetParam().cold_trap_frame > 0) {
     // The warm-up starts from a nearby frame whose cold start fits instead
     // (IkOptions::poor_cold_start_rms_m); from the trap itself the right
-    // elbow and forearm of 85_02 end up 0.3 m off for a chunk's first frames.
+    // elbow and forearm of 85_02 end up 0.3 m off for a chunk's first
+    // frames, and HDM_bd's right hand 0.13 m.
     EXPECT_NEAR(solved.trapped_report.rms_m, report.rms_m, 0.0002);
     EXPECT_LE(solved.trapped_report.max_m, report.max_m + 0.005);
   }
@@ -100,7 +101,7 @@ TEST_P(SolveRealTake, FitsEveryFrameWithinTheRmsGoal) {
 
 // The whole goal, which no take reaches yet (max 99 mm on 85_02, at RFWT, a
 // waist marker that moves 35 mm against the other three when the subject
-// bends; 47 mm on HDM_bd, at LSHO), disabled until they do.
+// bends; 35 mm on HDM_bd, at LSHO), disabled until they do.
 class SolveRealTakeNotYet : public ::testing::TestWithParam<RealTake> {};
 
 TEST_P(SolveRealTakeNotYet, DISABLED_FitsEveryMarkerWithinTheGoal) {
@@ -118,13 +119,9 @@ std::string TakeName(const ::testing::TestParamInfo<RealTake>& info) {
   return name;
 }
 
-// HDM_bd's frames 1645-1666 trap a cold start too, but a chunk starting
-// there (its warm-up from frame 1650) still leaves frames 1660-1667 with the
-// right forearm turned round (RWRA 153 mm), though warmed up from a frame
-// whose cold start fits: not asserted yet.
 INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, SolveRealTake,
                          ::testing::Values(RealTake{"85_02.c3d", "cmu41", 504},
-                                           RealTake{"HDM_bd_05-01_01_120.c3d", "hdm05"}),
+                                           RealTake{"HDM_bd_05-01_01_120.c3d", "hdm05", 3990}),
                          TakeName);
 INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, SolveRealTakeNotYet,
                          ::testing::Values(RealTake{"85_02.c3d", "cmu41"},

@@ -51,13 +51,15 @@ struct IkOptions {
   int chunk_frames = 240;
   int warmup_frames = 10;
   int threads = 1;
-  // A cold start whose marker residual RMS exceeds this left most markers
-  // beyond the loss's reach: it fell into a wrong basin (a forearm turned
-  // round, a hand on the far side of the elbow). A chunk whose warm-up
+  // A cold start whose marker residual RMS exceeds this left a limb's
+  // markers beyond the loss's reach: it fell into a wrong basin (a forearm
+  // turned round, a hand on the far side of the elbow). On the real takes a
+  // cold start that fits lands at 4–19 mm RMS (the worst on 85_02's most
+  // bent frames), one in a wrong basin at 35–60 mm. A chunk whose warm-up
   // would start from such a fit starts instead from the nearest frame, up
   // to cold_start_search_frames further from the chunk, whose cold start
   // fits (the best fitting one when none does).
-  double poor_cold_start_rms_m = 0.04;
+  double poor_cold_start_rms_m = 0.02;
   int cold_start_search_frames = 60;
   // A frame whose last solved neighbour lies more than this many frames back
   // starts cold.
