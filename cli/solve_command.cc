@@ -405,6 +405,7 @@ nlohmann::ordered_json ReportJson(const solve::TakeSolveReport& report, const so
   out["frames_solved"] = report.frames_solved;
   out["frames_interpolated"] = report.frames_interpolated;
   out["cold_starts"] = report.cold_starts;
+  out["frames_mended_at_seams"] = report.frames_mended_at_seams;
   out["smoothing_sweeps"] = report.smoothing_sweeps;
   out["threads"] = report.threads;
   out["time_s"] = report.seconds;

@@ -37,6 +37,9 @@ struct SolvedTake {
   // The same subject, solved again in chunks whose second one's warm-up
   // starts at real.cold_trap_frame (when given).
   solve::TakeSolveReport trapped_report;
+  // The same again with the cold-start search off (any cold start taken):
+  // the seams mend it alone.
+  solve::TakeSolveReport unsearched_report;
 };
 
 // Prints a solve's figures and its worst markers.
@@ -75,6 +78,11 @@ SolvedTake SolveWithCalibration(const RealTake& real) {
     PrintReport((std::string(real.file) + ", a chunk's cold start at frame " + std::to_string(real.cold_trap_frame))
                     .c_str(),
                 solved.trapped_report);
+    trapped.poor_cold_start_rms_m = 1.0;
+    solved.unsearched_report = solve::SolveTake(model, take, trapped).report;
+    PrintReport((std::string(real.file) + ", the same without the cold-start search").c_str(),
+                solved.unsearched_report);
+    std::printf("  %d frames mended at the seam\n", solved.unsearched_report.frames_mended_at_seams);
   }
   return solved;
 }
@@ -91,11 +99,16 @@ TEST_P(SolveRealTake, FitsEveryFrameWithinTheRmsGoal) {
   EXPECT_LE(report.rms_m, 0.010);
   if (GetParam().cold_trap_frame > 0) {
     // The warm-up starts from a nearby frame whose cold start fits instead
-    // (IkOptions::poor_cold_start_rms_m); from the trap itself the right
-    // elbow and forearm of 85_02 end up 0.3 m off for a chunk's first
-    // frames, and HDM_bd's right hand 0.13 m.
+    // (IkOptions::poor_cold_start_rms_m); from the trap itself, with neither
+    // guard, 85_02's right wrist ends up 0.28 m off for a chunk's first
+    // frames, and HDM_bd's right hand 0.26 m.
     EXPECT_NEAR(solved.trapped_report.rms_m, report.rms_m, 0.0002);
     EXPECT_LE(solved.trapped_report.max_m, report.max_m + 0.005);
+    // Without the search the chunk starts in the wrong basin, and its first
+    // frames take the previous chunk's continuation instead.
+    EXPECT_GT(solved.unsearched_report.frames_mended_at_seams, 0);
+    EXPECT_NEAR(solved.unsearched_report.rms_m, report.rms_m, 0.0002);
+    EXPECT_LE(solved.unsearched_report.max_m, report.max_m + 0.005);
   }
 }
 
@@ -120,7 +133,7 @@ std::string TakeName(const ::testing::TestParamInfo<RealTake>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, SolveRealTake,
-                         ::testing::Values(RealTake{"85_02.c3d", "cmu41", 504},
+                         ::testing::Values(RealTake{"85_02.c3d", "cmu41", 521},
                                            RealTake{"HDM_bd_05-01_01_120.c3d", "hdm05", 3990}),
                          TakeName);
 INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, SolveRealTakeNotYet,

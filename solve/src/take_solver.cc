@@ -148,6 +148,44 @@ void ForEachChunk(const SkeletonModel& model, const IkOptions& options, int chun
   if (failure) std::rethrow_exception(failure);
 }
 
+// A chunk's own fit must beat the previous chunk's continuation by this
+// much RMS to keep a frame (MendSeam): in the same basin the two differ by
+// far less, across basins by tens of millimetres.
+constexpr double kSeamMarginM = 0.001;
+
+// The frames from the start of chunk [begin, end), solved again warm from
+// the previous chunk's last solved frame (as the forward solve left it,
+// `before`, so that chunks mend in any order alike), for as long as that
+// continuation fits better than what the chunk found: a chunk whose
+// warm-up fell into a wrong basin that its cold start did not show takes
+// the motion the frames before it lead to. Stops at the first frame where
+// the chunk's own fit is as good. Writes only its own frames; returns how
+// many it replaced.
+int MendSeam(const SkeletonModel& model, const core::MarkerTrajectories& take, const MarkerBinding& binding,
+             const IkOptions& options, int begin, int end, const std::vector<std::vector<double>>& before,
+             const std::vector<FrameSolveReport>& before_reports, PoseSolver& solver, TakeSolution& solution,
+             std::vector<std::vector<double>>& marker_errors) {
+  int from = begin - 1;
+  while (from >= 0 && before_reports[from].outcome != FrameOutcome::kSolved) --from;
+  if (from < 0) return 0;
+  std::vector<double> parameters = before[from];
+  FrameMarkers markers(model.MarkerCount());
+  int mended = 0;
+  for (int frame = begin; frame < end; ++frame) {
+    FrameSolveReport& report = solution.report.frames[frame];
+    if (report.outcome != FrameOutcome::kSolved) continue;
+    if (frame - from > options.max_warm_gap_frames) break;
+    FrameMarkersOf(take, binding, frame, markers);
+    const PoseFit fit = solver.Solve(markers, /*warm_start=*/true, parameters);
+    if (!(fit.rms_m < report.rms_m - kSeamMarginM)) break;
+    solution.parameters[frame] = parameters;
+    RecordFit(fit, solver, report, marker_errors[frame]);
+    from = frame;
+    ++mended;
+  }
+  return mended;
+}
+
 // One sweep of the two-sided smoothing (IkOptions::smoothing_m_per_rad)
 // over the frames [begin, end) of one chunk, forward or backward: each
 // solved frame is solved again from, and pulled toward, the midpoint of its
@@ -272,6 +310,17 @@ TakeSolution SolveTake(const SkeletonModel& model, const core::MarkerTrajectorie
     SolveChunk(model, take, binding, options, begin, std::min(frame_count, begin + options.chunk_frames), solver,
                solution, marker_errors);
   });
+  if (chunk_count > 1) {
+    const std::vector<std::vector<double>> before = solution.parameters;
+    const std::vector<FrameSolveReport> before_reports = solution.report.frames;
+    std::atomic<int> mended{0};
+    ForEachChunk(model, options, chunk_count - 1, threads, [&](PoseSolver& solver, int seam) {
+      const int begin = (seam + 1) * options.chunk_frames;
+      mended += MendSeam(model, take, binding, options, begin, std::min(frame_count, begin + options.chunk_frames),
+                         before, before_reports, solver, solution, marker_errors);
+    });
+    solution.report.frames_mended_at_seams = mended;
+  }
   InterpolateUnsolved(model, solution);
   if (options.smoothing_m_per_rad > 0.0) {
     IkOptions smoothing = options;

@@ -11,7 +11,12 @@
 // starts cold `warmup_frames` after its first frame and solves back to it,
 // so that the first frame, too, is warm-started. A warm-up whose cold start
 // fits poorly (IkOptions::poor_cold_start_rms_m) starts from a nearby frame
-// whose cold start fits.
+// whose cold start fits. Then each chunk's first frames are solved again
+// warm from the previous chunk's last frame, and take that continuation
+// for as long as it fits better (by 1 mm RMS): a warm-up caught in a wrong
+// basin that its cold start did not show costs no frame either. This too
+// reads only what the chunks solved, so it is the same for any number of
+// threads.
 //
 // With IkOptions::smoothing_m_per_rad set, the solved motion is then swept
 // forward and backward (smoothing_sweeps times), each solved frame solved
@@ -61,6 +66,7 @@ struct TakeSolveReport {
   int frames_solved = 0;
   int frames_interpolated = 0;
   int cold_starts = 0;
+  int frames_mended_at_seams = 0;  // chunk frames that took the previous chunk's continuation
   int smoothing_sweeps = 0;  // sweeps of the two-sided smoothing run (0: off)
   double rms_m = 0.0;  // over every seen sample of every solved frame
   double max_m = 0.0;
