@@ -106,7 +106,9 @@ TEST_P(SolveRealTake, FitsEveryFrameWithinTheRmsGoal) {
     EXPECT_LE(solved.trapped_report.max_m, report.max_m + 0.005);
     // Without the search the chunk starts in the wrong basin, and its first
     // frames take the previous chunk's continuation instead.
-    EXPECT_GT(solved.unsearched_report.frames_mended_at_seams, 0);
+    EXPECT_GT(solved.unsearched_report.frames_mended_at_seams, 0)
+        << "a cold start at frame " << GetParam().cold_trap_frame
+        << " no longer falls into a wrong basin (its fit under poor_cold_start_rms_m): pick a frame that does";
     EXPECT_NEAR(solved.unsearched_report.rms_m, report.rms_m, 0.0002);
     EXPECT_LE(solved.unsearched_report.max_m, report.max_m + 0.005);
   }
