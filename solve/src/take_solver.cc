@@ -153,22 +153,37 @@ void ForEachChunk(const SkeletonModel& model, const IkOptions& options, int chun
 // far less, across basins by tens of millimetres.
 constexpr double kSeamMarginM = 0.001;
 
+// Where a seam's continuation starts: the last solved frame before a
+// chunk, and its pose as the forward solve left it.
+struct SeamStart {
+  int frame = -1;  // -1: no solved frame before the chunk
+  std::vector<double> parameters;
+};
+
+SeamStart SeamStartBefore(const TakeSolution& solution, int begin) {
+  SeamStart start;
+  for (int frame = begin - 1; frame >= 0; --frame) {
+    if (solution.report.frames[frame].outcome != FrameOutcome::kSolved) continue;
+    start.frame = frame;
+    start.parameters = solution.parameters[frame];
+    break;
+  }
+  return start;
+}
+
 // The frames from the start of chunk [begin, end), solved again warm from
-// the previous chunk's last solved frame (as the forward solve left it,
-// `before`, so that chunks mend in any order alike), for as long as that
-// continuation fits better than what the chunk found: a chunk whose
-// warm-up fell into a wrong basin that its cold start did not show takes
-// the motion the frames before it lead to. Stops at the first frame where
-// the chunk's own fit is as good. Writes only its own frames; returns how
-// many it replaced.
+// `start` (taken before any seam is mended, so that chunks mend in any
+// order alike), for as long as that continuation fits better than what the
+// chunk found: a chunk whose warm-up fell into a wrong basin that its cold
+// start did not show takes the motion the frames before it lead to. Stops
+// at the first frame where the chunk's own fit is as good. Writes only its
+// own frames; returns how many it replaced.
 int MendSeam(const SkeletonModel& model, const core::MarkerTrajectories& take, const MarkerBinding& binding,
-             const IkOptions& options, int begin, int end, const std::vector<std::vector<double>>& before,
-             const std::vector<FrameSolveReport>& before_reports, PoseSolver& solver, TakeSolution& solution,
-             std::vector<std::vector<double>>& marker_errors) {
-  int from = begin - 1;
-  while (from >= 0 && before_reports[from].outcome != FrameOutcome::kSolved) --from;
-  if (from < 0) return 0;
-  std::vector<double> parameters = before[from];
+             const IkOptions& options, int begin, int end, SeamStart start, PoseSolver& solver,
+             TakeSolution& solution, std::vector<std::vector<double>>& marker_errors) {
+  if (start.frame < 0) return 0;
+  int from = start.frame;
+  std::vector<double>& parameters = start.parameters;
   FrameMarkers markers(model.MarkerCount());
   int mended = 0;
   for (int frame = begin; frame < end; ++frame) {
@@ -305,19 +320,21 @@ TakeSolution SolveTake(const SkeletonModel& model, const core::MarkerTrajectorie
   threads = std::clamp(threads, 1, chunk_count);
   solution.report.threads = threads;
 
+  const auto chunk_end = [&](int begin) { return std::min(frame_count, begin + options.chunk_frames); };
   ForEachChunk(model, options, chunk_count, threads, [&](PoseSolver& solver, int chunk) {
     const int begin = chunk * options.chunk_frames;
-    SolveChunk(model, take, binding, options, begin, std::min(frame_count, begin + options.chunk_frames), solver,
-               solution, marker_errors);
+    SolveChunk(model, take, binding, options, begin, chunk_end(begin), solver, solution, marker_errors);
   });
   if (chunk_count > 1) {
-    const std::vector<std::vector<double>> before = solution.parameters;
-    const std::vector<FrameSolveReport> before_reports = solution.report.frames;
+    std::vector<SeamStart> seam_starts;
+    for (int chunk = 1; chunk < chunk_count; ++chunk) {
+      seam_starts.push_back(SeamStartBefore(solution, chunk * options.chunk_frames));
+    }
     std::atomic<int> mended{0};
     ForEachChunk(model, options, chunk_count - 1, threads, [&](PoseSolver& solver, int seam) {
       const int begin = (seam + 1) * options.chunk_frames;
-      mended += MendSeam(model, take, binding, options, begin, std::min(frame_count, begin + options.chunk_frames),
-                         before, before_reports, solver, solution, marker_errors);
+      mended += MendSeam(model, take, binding, options, begin, chunk_end(begin), std::move(seam_starts[seam]), solver,
+                         solution, marker_errors);
     });
     solution.report.frames_mended_at_seams = mended;
   }
@@ -329,8 +346,8 @@ TakeSolution SolveTake(const SkeletonModel& model, const core::MarkerTrajectorie
       const std::vector<std::vector<double>> before = solution.parameters;
       ForEachChunk(model, smoothing, chunk_count, threads, [&](PoseSolver& solver, int chunk) {
         const int begin = chunk * options.chunk_frames;
-        SmoothChunk(model, take, binding, begin, std::min(frame_count, begin + options.chunk_frames),
-                    /*forward=*/sweep % 2 == 0, before, solver, solution, marker_errors);
+        SmoothChunk(model, take, binding, begin, chunk_end(begin), /*forward=*/sweep % 2 == 0, before, solver,
+                    solution, marker_errors);
       });
       InterpolateUnsolved(model, solution);
     }
