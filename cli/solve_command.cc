@@ -328,7 +328,7 @@ nlohmann::ordered_json CalibrationJson(const solve::SubjectCalibrationReport& re
   nlohmann::ordered_json bones = nlohmann::ordered_json::array();
   for (const solve::BoneLengthChange& bone : report.bones) {
     bones.push_back({{"joint", bone.joint}, {"template_mm", bone.template_m * 1000.0},
-                     {"subject_mm", bone.subject_m * 1000.0}});
+                     {"subject_mm", bone.subject_m * 1000.0}, {"at_range_end", bone.at_range_end}});
   }
   nlohmann::ordered_json markers = nlohmann::ordered_json::array();
   for (const solve::MarkerOffsetChange& marker : report.markers) {
@@ -383,10 +383,10 @@ std::string FrameRanges(const std::vector<int>& frames) {
   return text;
 }
 
-std::string Joined(const std::vector<std::string>& names) {
+std::string Joined(const std::vector<std::string>& names, const char* separator = " ") {
   std::string text;
   for (const std::string& name : names) {
-    if (!text.empty()) text += ' ';
+    if (!text.empty()) text += separator;
     text += name;
   }
   return text;
@@ -519,9 +519,26 @@ int RunSolve(const std::vector<std::string>& args) {
                 calibration.rms_after_m * 1000.0, calibration.seconds);
     if (options.save_subject_path) std::printf("subject file:   %s\n", options.save_subject_path->c_str());
   }
+  std::vector<std::string> warnings;
+  if (subject.calibration) {
+    std::vector<std::string> stretched;
+    for (const solve::BoneLengthChange& bone : subject.calibration->bones) {
+      if (!bone.at_range_end) continue;
+      char text[128];
+      std::snprintf(text, sizeof text, "%s (%.0f -> %.0f mm)", bone.joint.c_str(), bone.template_m * 1000.0,
+                    bone.subject_m * 1000.0);
+      stretched.emplace_back(text);
+    }
+    if (!stretched.empty()) {
+      warnings.push_back(std::to_string(stretched.size()) +
+                         " bones ended the calibration at an end of their plausible range (the template's proportions "
+                         "or marker placement do not fit this subject there): " +
+                         Joined(stretched, ", "));
+      PrintWarning(options.take_path, warnings.back());
+    }
+  }
   const solve::SkeletonModel model(subject.body);
   const solve::MarkerBinding binding = bind(model);
-  std::vector<std::string> warnings;
   if (!binding.missing_markers.empty()) {
     warnings.push_back(std::to_string(binding.missing_markers.size()) + " markers of " + body.name +
                        " are not in the take: " + Joined(binding.missing_markers));

@@ -524,6 +524,13 @@ TEST_F(CliSolveTest, CalibratesTheSubjectAndSavesItForLaterTakes) {
   ASSERT_TRUE(report.contains("calibration"));
   EXPECT_NEAR(report["calibration"]["scale"].get<double>(), 1.75 / 1.9, 0.01);
   EXPECT_LT(report["calibration"]["rms_after_mm"].get<double>(), 0.5);
+  // The take is the template's own body: no bone is pulled to an end of its
+  // plausible range, and nothing is said of one.
+  ASSERT_FALSE(report["calibration"]["bones"].empty());
+  for (const nlohmann::json& bone : report["calibration"]["bones"]) {
+    EXPECT_FALSE(bone["at_range_end"].get<bool>()) << bone["joint"];
+  }
+  EXPECT_FALSE(Holds(calibrated.err, "plausible range")) << calibrated.err;
   EXPECT_LT(report["rms_mm"].get<double>(), 0.5);
   ASSERT_TRUE(fs::exists(subject_path));
 

@@ -7,6 +7,7 @@
 // prints the figures).
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -26,13 +27,16 @@ struct RealTake {
   const char* file;
   const char* skeleton;
   // A frame where a cold start falls into a wrong basin, where a chunk's
-  // warm-up is made to start (0: none asserted).
+  // warm-up is made to start (0: none asserted; with its bones kept within
+  // their plausible range, no frame of 85_02 traps a cold start: every
+  // cold start fits within 20 mm RMS).
   int cold_trap_frame = 0;
 };
 
 void PrintTo(const RealTake& take, std::ostream* out) { *out << take.file << " (" << take.skeleton << ")"; }
 
 struct SolvedTake {
+  solve::SubjectCalibrationReport calibration;
   solve::TakeSolveReport report;
   // The same subject, solved again in chunks whose second one's warm-up
   // starts at real.cold_trap_frame (when given).
@@ -67,8 +71,14 @@ SolvedTake SolveWithCalibration(const RealTake& real) {
   std::printf("%s: calibrated on all %d frames (%d used): scale %.3f, residual RMS %.2f -> %.2f mm, %.1f s\n",
               real.file, take.FrameCount(), calibration_report.frames_used, calibration_report.scale,
               calibration_report.rms_before_m * 1e3, calibration_report.rms_after_m * 1e3, calibration_report.seconds);
+  for (const solve::BoneLengthChange& bone : calibration_report.bones) {
+    if (!bone.at_range_end) continue;
+    std::printf("  %s at the end of its plausible range: %.1f -> %.1f mm\n", bone.joint.c_str(), bone.template_m * 1e3,
+                bone.subject_m * 1e3);
+  }
   const solve::SkeletonModel model(calibration.subject);
   SolvedTake solved;
+  solved.calibration = calibration_report;
   solved.report = solve::SolveTake(model, take, {}).report;
   PrintReport(real.file, solved.report);
   if (real.cold_trap_frame > 0) {
@@ -97,11 +107,17 @@ TEST_P(SolveRealTake, FitsEveryFrameWithinTheRmsGoal) {
   EXPECT_EQ(report.frames_interpolated, 0);
   EXPECT_EQ(report.frames_solved, static_cast<int>(report.frames.size()));
   EXPECT_LE(report.rms_m, 0.010);
+  // The take's markers pull some bones far (without the range, 85_02's
+  // clavicles start 1 mm from the spine's top and its feet grow by half);
+  // every bone stays within its plausible range of the template's length.
+  const double range = solve::SubjectCalibrationOptions{}.bone_length_range;
+  for (const solve::BoneLengthChange& bone : solved.calibration.bones) {
+    EXPECT_LE(std::abs(bone.subject_m - bone.template_m), range * bone.template_m + 0.0005) << bone.joint;
+  }
   if (GetParam().cold_trap_frame > 0) {
     // The warm-up starts from a nearby frame whose cold start fits instead
-    // (IkOptions::poor_cold_start_rms_m); from the trap itself, with neither
-    // guard, 85_02's right wrist ends up 0.28 m off for a chunk's first
-    // frames, and HDM_bd's right hand 0.26 m.
+    // (IkOptions::poor_cold_start_rms_m); a cold start at the trap itself
+    // fits at 115 mm RMS (HDM_bd, frame 1650).
     EXPECT_NEAR(solved.trapped_report.rms_m, report.rms_m, 0.0002);
     EXPECT_LE(solved.trapped_report.max_m, report.max_m + 0.005);
     // Without the search the chunk starts in the wrong basin, and its first
@@ -135,8 +151,8 @@ std::string TakeName(const ::testing::TestParamInfo<RealTake>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, SolveRealTake,
-                         ::testing::Values(RealTake{"85_02.c3d", "cmu41", 521},
-                                           RealTake{"HDM_bd_05-01_01_120.c3d", "hdm05", 3990}),
+                         ::testing::Values(RealTake{"85_02.c3d", "cmu41"},
+                                           RealTake{"HDM_bd_05-01_01_120.c3d", "hdm05", 1650}),
                          TakeName);
 INSTANTIATE_TEST_SUITE_P(CmuAndHdm05, SolveRealTakeNotYet,
                          ::testing::Values(RealTake{"85_02.c3d", "cmu41"},

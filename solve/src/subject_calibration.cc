@@ -30,6 +30,11 @@ namespace opticap::solve {
 namespace {
 
 constexpr int kMaxRangeFrames = 1500;
+// How steep the wall at a bone's plausible range is: 1 mm beyond costs what
+// a marker noise_m · (1 mm / kRangeWallSigmaM) off costs.
+constexpr double kRangeWallSigmaM = 1e-4;
+// A bone this close to an end of its range is reported as at it.
+constexpr double kRangeEndM = 5e-4;
 
 // weight · P · (x − x0): an offset kept near the template's, P = I, or
 // P = a·aᵀ to hold only its component along a.
@@ -70,6 +75,24 @@ struct RootChildrenPrior {
       residuals[4] += weight * (o0[2] * o[0] - o0[0] * o[2]) * (o0.norm() / length_squares);
       residuals[5] += weight * (o0[0] * o[1] - o0[1] * o[0]) * (o0.norm() / length_squares);
     }
+    return true;
+  }
+};
+
+// weight · how far a bone's length |o| lies outside [low_m, high_m], 0
+// within: a steep wall at the ends of its plausible range.
+struct BoneLengthRange {
+  double low_m;
+  double high_m;
+  double weight;
+
+  template <typename T>
+  bool operator()(const T* offset, T* residuals) const {
+    using std::sqrt;
+    const T length = sqrt(offset[0] * offset[0] + offset[1] * offset[1] + offset[2] * offset[2]);
+    residuals[0] = T(0.0);
+    if (length > T(high_m)) residuals[0] = weight * (length - high_m);
+    if (length < T(low_m)) residuals[0] = weight * (low_m - length);
     return true;
   }
 };
@@ -251,6 +274,9 @@ void SubjectCalibrationOptions::Check() const {
   CheckPositive(marker_offset_sigma_m, "marker_offset_sigma_m");
   CheckPositive(joint_offset_sigma_m, "joint_offset_sigma_m");
   CheckPositive(symmetry_sigma_m, "symmetry_sigma_m");
+  if (!(bone_length_range > 0.0 && bone_length_range < 1.0)) {
+    throw core::Error("subject calibration options: bone_length_range must be between 0 and 1");
+  }
   if (max_iterations < 1) throw core::Error("subject calibration options: max_iterations must be at least 1");
   ik.Check();
 }
@@ -347,6 +373,13 @@ SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<NearPrior, 3, 3>(
                                  new NearPrior{template_geometry.joint_offsets[j], joint_prior}),
                              nullptr, offset);
+    const double length0_m = template_geometry.joint_offsets[j].norm();
+    if (length0_m > 0.0) {
+      const double reach_m = options.bone_length_range * length0_m;
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BoneLengthRange, 1, 3>(new BoneLengthRange{
+                                   length0_m - reach_m, length0_m + reach_m, options.noise_m / kRangeWallSigmaM}),
+                               nullptr, offset);
+    }
     const int twin = RightTwin(scaled.skeleton, j);
     if (twin < 0) continue;
     double* twin_offset = geometry.joint_offsets[twin].data();
@@ -375,8 +408,11 @@ SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::
   report.rms_after_m = after.Rms();
   report.max_after_m = after.max_m;
   for (int j = 1; j < model.JointCount(); ++j) {
-    report.bones.push_back({scaled.skeleton.joint(j).name, template_geometry.joint_offsets[j].norm(),
-                            geometry.joint_offsets[j].norm()});
+    const double template_m = template_geometry.joint_offsets[j].norm();
+    const double subject_m = geometry.joint_offsets[j].norm();
+    const bool at_range_end =
+        template_m > 0.0 && std::abs(subject_m - template_m) > options.bone_length_range * template_m - kRangeEndM;
+    report.bones.push_back({scaled.skeleton.joint(j).name, template_m, subject_m, at_range_end});
   }
   for (int m = 0; m < model.MarkerCount(); ++m) {
     report.markers.push_back(

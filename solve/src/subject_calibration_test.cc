@@ -110,6 +110,7 @@ TEST(SubjectCalibrationTest, RecoversBonesAndMarkerOffsetsFromARangeOfMotion) {
     worst_bone_m = std::max(worst_bone_m, error);
   }
   EXPECT_LT(worst_bone_m, 0.002);
+  for (const BoneLengthChange& bone : report.bones) EXPECT_FALSE(bone.at_range_end) << bone.joint;
 
   // Marker offsets in their joints, each segment's turned first by the
   // rotation about its origin that best lays its markers and child joints
@@ -196,6 +197,38 @@ TEST(SubjectCalibrationTest, RecoversBonesAndMarkerOffsetsFromARangeOfMotion) {
   EXPECT_LT(worst_shape_m, 0.001);
   EXPECT_LT(worst_reach_m, 0.001);
   EXPECT_LT(report.rms_after_m, 0.5e-3);
+}
+
+// Feet half as long again as the template's: the calibration stops them at
+// the end of their plausible range and says so, and leaves every other bone
+// within it.
+TEST(SubjectCalibrationTest, KeepsBonesWithinTheirPlausibleRange) {
+  core::BodyTemplate performer = core::BuiltInBodyTemplate("cmu41", {1.68});
+  std::vector<core::Joint> joints = performer.skeleton.joints();
+  for (core::Joint& joint : joints) {
+    if (joint.name == "LeftToeBase" || joint.name == "RightToeBase") joint.offset_in_parent *= 1.5;
+  }
+  performer.skeleton = core::Skeleton(joints);
+  const core::MarkerTrajectories take = RangeOfMotion(performer, 400);
+  SubjectCalibrationOptions options;
+  const SubjectCalibration calibration =
+      CalibrateSubject(core::BuiltInBodyTemplate("cmu41"), take, 0, take.FrameCount() - 1, options);
+  for (const BoneLengthChange& bone : calibration.report.bones) {
+    const bool foot = bone.joint == "LeftToeBase" || bone.joint == "RightToeBase";
+    std::printf("  %-14s template %.1f mm, calibrated %.1f mm%s\n", bone.joint.c_str(), bone.template_m * 1e3,
+                bone.subject_m * 1e3, bone.at_range_end ? ", at the end of its range" : "");
+    EXPECT_EQ(bone.at_range_end, foot) << bone.joint;
+    EXPECT_LE(std::abs(bone.subject_m - bone.template_m), options.bone_length_range * bone.template_m + 5e-4)
+        << bone.joint;
+    if (foot) {
+      EXPECT_NEAR(bone.subject_m, (1.0 + options.bone_length_range) * bone.template_m, 5e-4) << bone.joint;
+    }
+  }
+
+  options.bone_length_range = 0.0;
+  EXPECT_THROW(CalibrateSubject(core::BuiltInBodyTemplate("cmu41"), take, 0, 10, options), core::Error);
+  options.bone_length_range = 1.0;
+  EXPECT_THROW(CalibrateSubject(core::BuiltInBodyTemplate("cmu41"), take, 0, 10, options), core::Error);
 }
 
 TEST(SubjectCalibrationTest, ScaleOfATemplateOfTheWrongHeight) {

@@ -14,8 +14,11 @@
 //    marker-equivalent metres (a prior with sigma s weighs a deviation d as
 //    a marker residual of d · noise_m / s):
 //      - marker offsets near the scaled template's (marker_offset_sigma_m),
-//      - joint offsets near the scaled template's (joint_offset_sigma_m), so
-//        that segment lengths stay within a plausible range of the
+//      - joint offsets near the scaled template's (joint_offset_sigma_m),
+//      - every bone's length within bone_length_range (a fraction) of the
+//        scaled template's, a steep wall at either end: the markers of a
+//        take can pull a bone far (a foot half as long again, a clavicle's
+//        base onto the spine), and a skeleton is kept plausible for the
 //        subject's size,
 //      - left/right symmetry: a Left… joint's offset mirrors (x → −x) its
 //        Right… twin's (symmetry_sigma_m),
@@ -39,6 +42,7 @@ struct SubjectCalibrationOptions {
   double marker_offset_sigma_m = 0.02;
   double joint_offset_sigma_m = 0.05;
   double symmetry_sigma_m = 0.002;
+  double bone_length_range = 0.25;  // ±25 % of the scaled template's length
   int max_iterations = 300;
   IkOptions ik;  // loss, limits, rest pull; its thread count is used
 
@@ -49,6 +53,10 @@ struct BoneLengthChange {
   std::string joint;   // the bone from its parent to this joint
   double template_m = 0.0;  // the scaled template's |offset|
   double subject_m = 0.0;   // the calibrated one
+  // Within 0.5 mm of an end of its plausible range (or beyond): the take
+  // pulled it further, so the template's proportions do not fit the subject
+  // there, or its markers are placed other than the template has them.
+  bool at_range_end = false;
 };
 
 struct MarkerOffsetChange {
