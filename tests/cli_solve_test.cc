@@ -507,6 +507,20 @@ TEST_F(CliSolveTest, HeightSizesTheBuiltInSkeleton) {
   EXPECT_GT(ReadJson(report_path)["rms_mm"].get<double>(), 1.0);
 }
 
+// A static trial: one frame calibrates the subject (its joint centres stay
+// where the scaled template has them, its markers move to fit).
+TEST_F(CliSolveTest, CalibratesTheSubjectOnOneFrame) {
+  const fs::path report_path = *folder_ / "static.json";
+  const CommandResult result =
+      Solve(TakePath(), {"--height", "1.9", "--calibrate-frames", "1:1", "--report", report_path.string()},
+            *folder_ / "static.bvh");
+  ASSERT_EQ(result.exit_status, 0) << result.err;
+  EXPECT_TRUE(Holds(result.out, "subject:        calibrated on 1 frame,")) << result.out;
+  const nlohmann::json report = ReadJson(report_path);
+  EXPECT_EQ(report["calibration"]["frames_used"].get<int>(), 1);
+  EXPECT_LT(report["calibration"]["rms_after_mm"].get<double>(), report["calibration"]["rms_before_mm"].get<double>());
+}
+
 // A skeleton of the wrong height calibrated on the take: the subject file it
 // saves solves the take as closely as the calibration did, and is refused
 // for another template.
