@@ -516,8 +516,7 @@ int RunSolve(const std::vector<std::string>& args) {
     const solve::SubjectCalibrationReport& calibration = *subject.calibration;
     std::printf("subject:        calibrated on %d frame%s, scale %.3f, marker residual RMS %.2f -> %.2f mm (%.1f s)\n",
                 calibration.frames_used, calibration.frames_used == 1 ? "" : "s", calibration.scale,
-                calibration.rms_before_m * 1000.0,
-                calibration.rms_after_m * 1000.0, calibration.seconds);
+                calibration.rms_before_m * 1000.0, calibration.rms_after_m * 1000.0, calibration.seconds);
     if (options.save_subject_path) std::printf("subject file:   %s\n", options.save_subject_path->c_str());
   }
   std::vector<std::string> warnings;

@@ -19,7 +19,9 @@
 //        scaled template's, a steep wall at either end: the markers of a
 //        take can pull a bone far (a foot half as long again, a clavicle's
 //        base onto the spine), and a skeleton is kept plausible for the
-//        subject's size,
+//        subject's size (segment lengths relative to stature vary among
+//        adults by a few per cent; ±25 % leaves room for a template unlike
+//        the subject, not for a bone no subject has),
 //      - left/right symmetry: a Left… joint's offset mirrors (x → −x) its
 //        Right… twin's (symmetry_sigma_m),
 //    and the IK's joint limits and rest pull on every pose.
