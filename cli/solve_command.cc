@@ -1,5 +1,5 @@
 // `opticap solve TAKE.c3d --skeleton NAME|FILE [--subject SUBJECT.toml |
-// --calibrate-frames A:B [--save-subject SUBJECT.toml]] --out TAKE.bvh
+// --calibrate-frames A:B[,C:D…] [--save-subject SUBJECT.toml]] --out TAKE.bvh
 // [--report FILE.json] [--fill-gaps N] [--filter-hz F] [--smooth W] [--height M]
 // [--threads N] [--euler ORDER] [--units m|cm|mm|in|NUMBER] [--up y|z]`:
 // labelled marker trajectories, gaps filled and low-pass filtered if asked
@@ -57,7 +57,7 @@ constexpr double kMaxSmoothMmPerDeg = 1000.0;
 
 constexpr const char* kSolveHelp =
     "usage: opticap solve TAKE.c3d --skeleton NAME|FILE --out TAKE.bvh [--report FILE.json]\n"
-    "                     [--subject SUBJECT.toml | --calibrate-frames A:B [--save-subject SUBJECT.toml]]\n"
+    "                     [--subject SUBJECT.toml | --calibrate-frames A:B[,C:D...] [--save-subject SUBJECT.toml]]\n"
     "                     [--fill-gaps N] [--filter-hz F] [--smooth W] [--height M] [--threads N]\n"
     "                     [--euler ORDER] [--units m|cm|mm|in|NUMBER] [--up y|z]\n"
     "\n"
@@ -74,7 +74,9 @@ constexpr const char* kSolveHelp =
     "  --report FILE.json      the summary, every marker and every frame as JSON\n"
     "  --calibrate-frames A:B  calibrate the subject (bone lengths, marker offsets)\n"
     "                          on frames A to B of the take (C3D numbering; 'all'\n"
-    "                          for every frame): a range of motion and/or standing\n"
+    "                          for every frame): a range of motion and/or standing;\n"
+    "                          A:A is a static frame, always used; several ranges\n"
+    "                          join with commas (1:1,200:900)\n"
     "  --save-subject FILE     write that calibration as a subject file\n"
     "  --subject FILE          solve with a subject file saved before (a body\n"
     "                          template calibrated from --skeleton)\n"
@@ -106,9 +108,10 @@ struct SolveCommandOptions {
   std::optional<fs::path> report_path;
   std::optional<double> height_m;  // built-in skeletons only
   std::optional<fs::path> subject_path;
-  // --calibrate-frames: C3D frame numbers, inclusive; both unset for "all".
+  // --calibrate-frames: C3D frame numbers, inclusive (first, last); empty
+  // for "all".
   bool calibrate = false;
-  std::optional<int> calibrate_first, calibrate_last;
+  std::vector<std::pair<int, int>> calibrate_ranges;
   std::optional<fs::path> save_subject_path;
   triangulate::GapFillOptions gap_filling;
   triangulate::TrajectoryFilterOptions filter;
@@ -128,7 +131,7 @@ struct SolveCommandOptions {
     if (const auto subject = command_line.Value("--subject")) options.subject_path = *subject;
     if (const auto frames = command_line.Value("--calibrate-frames")) {
       options.calibrate = true;
-      if (*frames != "all") ParseFrameRange(*frames, options);
+      if (*frames != "all") options.calibrate_ranges = ParseFrameRanges(*frames);
     }
     if (const auto save = command_line.Value("--save-subject")) {
       if (!options.calibrate) throw UsageError("solve: --save-subject needs --calibrate-frames");
@@ -194,10 +197,15 @@ struct SolveCommandOptions {
     return options;
   }
 
-  // "A:B", A <= B, both at least 1.
-  static void ParseFrameRange(const std::string& text, SolveCommandOptions& options) {
-    const std::size_t colon = text.find(':');
-    const auto number = [&text](const std::string& part) {
+  // "A:B[,C:D…]", each A <= B, all at least 1.
+  static std::vector<std::pair<int, int>> ParseFrameRanges(const std::string& text) {
+    const auto bad = [&text]() {
+      return UsageError(
+          "solve: --calibrate-frames must be A:B (frame numbers from 1, A <= B; A:A for a static frame), several "
+          "of them joined by commas, or all, got '" +
+          text + "'");
+    };
+    const auto number = [&bad](const std::string& part) {
       std::size_t used = 0;
       long long value = 0;
       try {
@@ -205,16 +213,22 @@ struct SolveCommandOptions {
       } catch (const std::exception&) {
         used = 0;
       }
-      if (used == 0 || used != part.size() || value < 1 || value > 1000000000) {
-        throw UsageError("solve: --calibrate-frames must be A:B (frame numbers from 1, A <= B) or all, got '" +
-                         text + "'");
-      }
+      if (used == 0 || used != part.size() || value < 1 || value > 1000000000) throw bad();
       return static_cast<int>(value);
     };
-    if (colon == std::string::npos) number("");
-    options.calibrate_first = number(text.substr(0, colon));
-    options.calibrate_last = number(text.substr(colon + 1));
-    if (*options.calibrate_first > *options.calibrate_last) number("");
+    std::vector<std::pair<int, int>> ranges;
+    std::size_t start = 0;
+    while (true) {
+      const std::size_t comma = text.find(',', start);
+      const std::string range = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      const std::size_t colon = range.find(':');
+      if (colon == std::string::npos) throw bad();
+      ranges.emplace_back(number(range.substr(0, colon)), number(range.substr(colon + 1)));
+      if (ranges.back().first > ranges.back().second) throw bad();
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    return ranges;
   }
 
   static bool IsBuiltIn(std::string_view name) {
@@ -250,24 +264,23 @@ Subject MakeSubject(const SolveCommandOptions& options, const core::BodyTemplate
     return {std::move(subject), std::nullopt};
   }
   if (!options.calibrate) return {body, std::nullopt};
-  int first = 0, last = take.FrameCount() - 1;
-  if (options.calibrate_first) {
-    first = *options.calibrate_first - take.FirstFrame();
-    last = *options.calibrate_last - take.FirstFrame();
-    if (first < 0 || last >= take.FrameCount()) {
-      throw core::FileError(options.take_path,
-                            "has frames " + std::to_string(take.FirstFrame()) + " to " +
-                                std::to_string(take.FirstFrame() + take.FrameCount() - 1) +
-                                "; --calibrate-frames asks for " + std::to_string(*options.calibrate_first) + ":" +
-                                std::to_string(*options.calibrate_last));
+  std::vector<solve::FrameRange> ranges;
+  for (const auto& [first, last] : options.calibrate_ranges) {
+    ranges.push_back({first - take.FirstFrame(), last - take.FirstFrame()});
+    if (ranges.back().first < 0 || ranges.back().last >= take.FrameCount()) {
+      throw core::FileError(options.take_path, "has frames " + std::to_string(take.FirstFrame()) + " to " +
+                                                   std::to_string(take.FirstFrame() + take.FrameCount() - 1) +
+                                                   "; --calibrate-frames asks for " + std::to_string(first) + ":" +
+                                                   std::to_string(last));
     }
   }
+  if (ranges.empty()) ranges.push_back({0, take.FrameCount() - 1});
   solve::SubjectCalibrationOptions calibration_options;
   calibration_options.ik = options.ik;
   if (::isatty(STDERR_FILENO) != 0) std::fprintf(stderr, "solve: calibrating the subject...\n");
   solve::SubjectCalibration calibration;
   try {
-    calibration = solve::CalibrateSubject(body, take, first, last, calibration_options);
+    calibration = solve::CalibrateSubject(body, take, ranges, calibration_options);
   } catch (const core::Error& error) {
     throw core::FileError(options.take_path, error.what());
   }
@@ -324,7 +337,8 @@ void AddPreparationJson(const SolveCommandOptions& options, const TakePreparatio
   }
 }
 
-nlohmann::ordered_json CalibrationJson(const solve::SubjectCalibrationReport& report) {
+// `first_frame`: the take's first C3D frame number, to number the frames by.
+nlohmann::ordered_json CalibrationJson(const solve::SubjectCalibrationReport& report, int first_frame) {
   nlohmann::ordered_json bones = nlohmann::ordered_json::array();
   for (const solve::BoneLengthChange& bone : report.bones) {
     bones.push_back({{"joint", bone.joint}, {"template_mm", bone.template_m * 1000.0},
@@ -334,7 +348,9 @@ nlohmann::ordered_json CalibrationJson(const solve::SubjectCalibrationReport& re
   for (const solve::MarkerOffsetChange& marker : report.markers) {
     markers.push_back({{"name", marker.marker}, {"moved_mm", marker.moved_m * 1000.0}});
   }
-  return {{"frames_used", report.frames_used},     {"scale", report.scale},
+  nlohmann::ordered_json frames = nlohmann::ordered_json::array();
+  for (int frame : report.frames) frames.push_back(first_frame + frame);
+  return {{"frames_used", report.frames_used},     {"frames", std::move(frames)}, {"scale", report.scale},
           {"rms_before_mm", report.rms_before_m * 1000.0}, {"rms_after_mm", report.rms_after_m * 1000.0},
           {"max_after_mm", report.max_after_m * 1000.0},   {"iterations", report.iterations},
           {"time_s", report.seconds},              {"bones", std::move(bones)},
@@ -574,7 +590,7 @@ int RunSolve(const std::vector<std::string>& args) {
   if (options.report_path) {
     nlohmann::ordered_json json = ReportJson(report, binding, take, body.name, warnings);
     AddPreparationJson(options, preparation, json);
-    if (subject.calibration) json["calibration"] = CalibrationJson(*subject.calibration);
+    if (subject.calibration) json["calibration"] = CalibrationJson(*subject.calibration, take.FirstFrame());
     io::WriteFileAtomically(*options.report_path, [&](std::ostream& stream) { stream << json.dump(2) << "\n"; });
     std::printf("report:         %s\n", options.report_path->c_str());
   }

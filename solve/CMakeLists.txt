@@ -18,6 +18,7 @@ opticap_add_library(solve
     # a whole take
     src/take_solver.cc
     # the subject
+    src/frame_range.cc
     src/subject_scale.cc
     src/subject_calibration.cc
     # another skeleton
@@ -38,6 +39,7 @@ opticap_add_test(solve cost_gradient_test SOURCES src/cost_gradient_test.cc
                  DEPS opticap::solve opticap_solve_test_support Ceres::ceres)
 opticap_add_test(solve pose_solver_test SOURCES src/pose_solver_test.cc
                  DEPS opticap::solve opticap_solve_test_support opticap::triangulate)
+opticap_add_test(solve frame_range_test SOURCES src/frame_range_test.cc DEPS opticap::solve)
 opticap_add_test(solve subject_calibration_test SOURCES src/subject_calibration_test.cc
                  DEPS opticap::solve opticap::synthetic)
 opticap_add_test(solve retargeting_test SOURCES src/retargeting_test.cc DEPS opticap::solve opticap::synthetic)

@@ -518,7 +518,21 @@ TEST_F(CliSolveTest, CalibratesTheSubjectOnOneFrame) {
   EXPECT_TRUE(Holds(result.out, "subject:        calibrated on 1 frame,")) << result.out;
   const nlohmann::json report = ReadJson(report_path);
   EXPECT_EQ(report["calibration"]["frames_used"].get<int>(), 1);
+  EXPECT_EQ(report["calibration"]["frames"], nlohmann::json::array({1}));
   EXPECT_LT(report["calibration"]["rms_after_mm"].get<double>(), report["calibration"]["rms_before_mm"].get<double>());
+
+  // With a range of motion besides: the static frame and frames of the range.
+  const CommandResult both = Solve(
+      TakePath(), {"--height", "1.9", "--calibrate-frames", "1:1,30:60", "--report", report_path.string()},
+      *folder_ / "both.bvh");
+  ASSERT_EQ(both.exit_status, 0) << both.err;
+  const nlohmann::json frames = ReadJson(report_path)["calibration"]["frames"];
+  ASSERT_GT(frames.size(), 1u);
+  EXPECT_EQ(frames[0].get<int>(), 1);
+  for (std::size_t i = 1; i < frames.size(); ++i) {
+    EXPECT_GE(frames[i].get<int>(), 30);
+    EXPECT_LE(frames[i].get<int>(), 60);
+  }
 }
 
 // A skeleton of the wrong height calibrated on the take: the subject file it
@@ -561,12 +575,19 @@ TEST_F(CliSolveTest, CalibratesTheSubjectAndSavesItForLaterTakes) {
                      1, {subject_path.string(), "is a subject of 'cmu41', not of --skeleton hdm05"}, bvh);
   ExpectOneLineError(Solve(TakePath(), {"--subject", subject_path.string(), "--calibrate-frames", "all"}, bvh), 2,
                      {"--subject and --calibrate-frames exclude each other"}, bvh);
-  ExpectOneLineError(Solve(TakePath(), {"--calibrate-frames", "9:2"}, bvh), 2,
-                     {"--calibrate-frames must be A:B (frame numbers from 1, A <= B) or all, got '9:2'"}, bvh);
+  for (const char* bad : {"9:2", "1:1,", "1:1,9:2", ",1:5", "1:5;7:9", "3", "1:5,x"}) {
+    ExpectOneLineError(Solve(TakePath(), {"--calibrate-frames", bad}, bvh), 2,
+                       {"--calibrate-frames must be A:B (frame numbers from 1, A <= B; A:A for a static frame), "
+                        "several of them joined by commas, or all, got '" +
+                        std::string(bad) + "'"},
+                       bvh);
+  }
   ExpectOneLineError(Solve(TakePath(), {"--save-subject", subject_path.string()}, bvh), 2,
                      {"--save-subject needs --calibrate-frames"}, bvh);
   ExpectOneLineError(Solve(TakePath(), {"--calibrate-frames", "1:100000"}, bvh), 1,
                      {TakePath().string(), "--calibrate-frames asks for 1:100000"}, bvh);
+  ExpectOneLineError(Solve(TakePath(), {"--calibrate-frames", "1:1,50:100000"}, bvh), 1,
+                     {TakePath().string(), "--calibrate-frames asks for 50:100000"}, bvh);
 }
 
 // Blender's own BVH importer (Debian's 3.4) on the solver's file: the head

@@ -66,7 +66,7 @@ void PrintReport(const char* what, const solve::TakeSolveReport& report) {
 SolvedTake SolveWithCalibration(const RealTake& real) {
   const core::MarkerTrajectories take = io::TrajectoriesFromC3d(io::ReadC3d(SharedDataDir() / "c3d" / real.file));
   const solve::SubjectCalibration calibration =
-      solve::CalibrateSubject(core::BuiltInBodyTemplate(real.skeleton), take, 0, take.FrameCount() - 1, {});
+      solve::CalibrateSubject(core::BuiltInBodyTemplate(real.skeleton), take, {{0, take.FrameCount() - 1}}, {});
   const solve::SubjectCalibrationReport& calibration_report = calibration.report;
   std::printf("%s: calibrated on all %d frames (%d used): scale %.3f, residual RMS %.2f -> %.2f mm, %.1f s\n",
               real.file, take.FrameCount(), calibration_report.frames_used, calibration_report.scale,

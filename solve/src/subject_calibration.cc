@@ -118,14 +118,16 @@ struct CalibrationFrame {
 };
 
 // The frames to calibrate on, among `solved` (frame, pose) pairs in take
-// order: for every degree of freedom of every joint, the frames where it
-// reaches its least and its greatest value (a joint's centre is best seen
-// at the ends of its range), then frames spread evenly between, up to
-// `count` in all.
+// order: the static ones (indices into `solved`), then for every degree of
+// freedom of every joint the frames where it reaches its least and its
+// greatest value (a joint's centre is best seen at the ends of its range),
+// then frames spread evenly between, up to `count` in all (or the static
+// ones alone, when there are more of them).
 std::vector<int> PickFrames(const SkeletonModel& model, const std::vector<std::pair<int, std::vector<double>>>& solved,
-                            int count) {
+                            const std::vector<int>& static_indices, int count) {
   const int n = static_cast<int>(solved.size());
-  std::vector<int> picks;  // indices into `solved`
+  std::vector<int> picks = static_indices;  // indices into `solved`
+  count = std::max(count, static_cast<int>(picks.size()));
   const auto pick = [&picks](int index) {
     if (std::find(picks.begin(), picks.end(), index) == picks.end()) picks.push_back(index);
   };
@@ -282,29 +284,45 @@ void SubjectCalibrationOptions::Check() const {
 }
 
 SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::MarkerTrajectories& take,
-                                    int first_frame, int last_frame, const SubjectCalibrationOptions& options) {
+                                    const std::vector<FrameRange>& ranges, const SubjectCalibrationOptions& options) {
   options.Check();
   const auto start = std::chrono::steady_clock::now();
+  const std::vector<int> range_frames = FramesOfRanges(ranges, take.FrameCount(), "subject calibration");
   const MarkerBinding binding = BindMarkers(SkeletonModel(body), take);
   SubjectCalibration calibration;
   SubjectCalibrationReport& report = calibration.report;
-  report.scale = EstimateSubjectScale(body, take, binding, first_frame, last_frame);
+  report.scale = EstimateSubjectScale(body, take, binding, ranges);
   const core::BodyTemplate scaled = ScaledBodyTemplate(body, report.scale);
   const SkeletonModel model(scaled);
 
   // The frames, and a pose for each from inverse kinematics.
-  // At most kMaxRangeFrames of the range are solved, evenly strided (a
-  // long take's extremes are found as well at a few frames' spacing).
+  // At most kMaxRangeFrames of the ranges are solved, evenly strided (a
+  // long take's extremes are found as well at a few frames' spacing), and
+  // every one-frame range's frame (a static trial).
+  std::vector<int> static_frames;
+  for (const FrameRange& range : ranges) {
+    if (range.first == range.last) static_frames.push_back(range.first);
+  }
   std::vector<int> candidates;
   FrameMarkers markers(model.MarkerCount());
-  const int stride = std::max(1, (last_frame - first_frame + kMaxRangeFrames) / kMaxRangeFrames);
-  for (int frame = first_frame; frame <= last_frame; frame += stride) {
+  const std::size_t stride = (range_frames.size() + kMaxRangeFrames - 1) / kMaxRangeFrames;
+  for (std::size_t index = 0; index < range_frames.size(); ++index) {
+    const int frame = range_frames[index];
+    const bool is_static = std::find(static_frames.begin(), static_frames.end(), frame) != static_frames.end();
+    if (index % stride != 0 && !is_static) continue;
     FrameMarkersOf(take, binding, frame, markers);
-    if (options.ik.EnoughMarkers(markers.SeenCount(), model.MarkerCount())) candidates.push_back(frame);
+    if (options.ik.EnoughMarkers(markers.SeenCount(), model.MarkerCount())) {
+      candidates.push_back(frame);
+    } else if (is_static) {
+      throw core::Error("subject calibration: static frame " + std::to_string(take.FirstFrame() + frame) + " has " +
+                        std::to_string(markers.SeenCount()) + " of the template's " +
+                        std::to_string(model.MarkerCount()) + " markers, too few to solve");
+    }
   }
   if (candidates.empty()) {
-    throw core::Error("subject calibration: no frame from " + std::to_string(take.FirstFrame() + first_frame) +
-                      " to " + std::to_string(take.FirstFrame() + last_frame) + " has enough markers");
+    throw core::Error("subject calibration: none of the " + std::to_string(range_frames.size()) +
+                      " frames asked for (from " + std::to_string(take.FirstFrame() + range_frames.front()) + " to " +
+                      std::to_string(take.FirstFrame() + range_frames.back()) + ") has enough markers");
   }
   // The range solved frame to frame with the scaled template.
   PoseSolver solver(model, options.ik);
@@ -316,9 +334,16 @@ SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::
     solver.Solve(markers, warm, parameters);
     solved.emplace_back(frame, parameters);
   }
+  std::vector<int> static_indices;  // into `solved`
+  for (std::size_t index = 0; index < solved.size(); ++index) {
+    if (std::find(static_frames.begin(), static_frames.end(), solved[index].first) != static_frames.end()) {
+      static_indices.push_back(static_cast<int>(index));
+    }
+  }
   std::vector<std::unique_ptr<CalibrationFrame>> frames;
   std::size_t next = 0;
-  for (int frame : PickFrames(model, solved, options.max_frames)) {
+  report.frames = PickFrames(model, solved, static_indices, options.max_frames);
+  for (int frame : report.frames) {
     auto calibration_frame = std::make_unique<CalibrationFrame>();
     FrameMarkersOf(take, binding, frame, calibration_frame->markers);
     while (solved[next].first != frame) ++next;

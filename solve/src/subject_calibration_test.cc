@@ -94,7 +94,7 @@ TEST(SubjectCalibrationTest, RecoversBonesAndMarkerOffsetsFromARangeOfMotion) {
   const core::BodyTemplate performer = PerformerUnlikeTheTemplate();
   const core::MarkerTrajectories take = RangeOfMotion(performer, 1200);
   const SubjectCalibration calibration =
-      CalibrateSubject(core::BuiltInBodyTemplate("cmu41"), take, 0, take.FrameCount() - 1, {});
+      CalibrateSubject(core::BuiltInBodyTemplate("cmu41"), take, {{0, take.FrameCount() - 1}}, {});
   const SubjectCalibrationReport& report = calibration.report;
   std::printf("scale %.4f, %d frames, residual RMS %.2f -> %.3f mm (max %.3f mm), %d iterations, %.2f s\n",
               report.scale, report.frames_used, report.rms_before_m * 1e3, report.rms_after_m * 1e3,
@@ -212,7 +212,7 @@ TEST(SubjectCalibrationTest, KeepsBonesWithinTheirPlausibleRange) {
   const core::MarkerTrajectories take = RangeOfMotion(performer, 400);
   SubjectCalibrationOptions options;
   const SubjectCalibration calibration =
-      CalibrateSubject(core::BuiltInBodyTemplate("cmu41"), take, 0, take.FrameCount() - 1, options);
+      CalibrateSubject(core::BuiltInBodyTemplate("cmu41"), take, {{0, take.FrameCount() - 1}}, options);
   for (const BoneLengthChange& bone : calibration.report.bones) {
     const bool foot = bone.joint == "LeftToeBase" || bone.joint == "RightToeBase";
     std::printf("  %-14s template %.1f mm, calibrated %.1f mm%s\n", bone.joint.c_str(), bone.template_m * 1e3,
@@ -226,9 +226,40 @@ TEST(SubjectCalibrationTest, KeepsBonesWithinTheirPlausibleRange) {
   }
 
   options.bone_length_range = 0.0;
-  EXPECT_THROW(CalibrateSubject(core::BuiltInBodyTemplate("cmu41"), take, 0, 10, options), core::Error);
+  EXPECT_THROW(CalibrateSubject(core::BuiltInBodyTemplate("cmu41"), take, {{0, 10}}, options), core::Error);
   options.bone_length_range = 1.0;
-  EXPECT_THROW(CalibrateSubject(core::BuiltInBodyTemplate("cmu41"), take, 0, 10, options), core::Error);
+  EXPECT_THROW(CalibrateSubject(core::BuiltInBodyTemplate("cmu41"), take, {{0, 10}}, options), core::Error);
+}
+
+// A static trial and a range of motion from one take: the static frame is
+// always among the calibration frames, the rest come from the range alone.
+TEST(SubjectCalibrationTest, TakesAStaticFrameAndARangeOfMotionTogether) {
+  const core::BodyTemplate performer = PerformerUnlikeTheTemplate();
+  core::MarkerTrajectories take = RangeOfMotion(performer, 400);
+  const core::BodyTemplate body = core::BuiltInBodyTemplate("cmu41");
+  const SubjectCalibration calibration = CalibrateSubject(body, take, {{200, 399}, {0, 0}}, {});
+  const std::vector<int>& frames = calibration.report.frames;
+  EXPECT_EQ(static_cast<int>(frames.size()), calibration.report.frames_used);
+  EXPECT_LE(calibration.report.frames_used, SubjectCalibrationOptions{}.max_frames);
+  ASSERT_FALSE(frames.empty());
+  EXPECT_EQ(frames.front(), 0);
+  for (std::size_t i = 1; i < frames.size(); ++i) {
+    EXPECT_GE(frames[i], 200);
+    EXPECT_LE(frames[i], 399);
+  }
+  EXPECT_LT(calibration.report.rms_after_m, 0.5e-3);
+
+  EXPECT_THROW(CalibrateSubject(body, take, {}, {}), core::Error);
+  EXPECT_THROW(CalibrateSubject(body, take, {{0, 0}, {300, 200}}, {}), core::Error);
+  EXPECT_THROW(CalibrateSubject(body, take, {{0, 400}}, {}), core::Error);
+  // A static frame with too few markers is no static trial.
+  for (int marker = 0; marker < take.MarkerCount(); ++marker) take.At(0, marker).state = core::SampleState::kMissing;
+  try {
+    CalibrateSubject(body, take, {{0, 0}, {200, 399}}, {});
+    ADD_FAILURE() << "a static frame without markers calibrated";
+  } catch (const core::Error& error) {
+    EXPECT_NE(std::string(error.what()).find("static frame 1 has 0 of"), std::string::npos) << error.what();
+  }
 }
 
 TEST(SubjectCalibrationTest, ScaleOfATemplateOfTheWrongHeight) {
@@ -236,11 +267,12 @@ TEST(SubjectCalibrationTest, ScaleOfATemplateOfTheWrongHeight) {
   const core::MarkerTrajectories take = RangeOfMotion(performer, 100);
   const core::BodyTemplate body = core::BuiltInBodyTemplate("cmu41");
   const SkeletonModel model(body);
-  EXPECT_NEAR(EstimateSubjectScale(body, take, BindMarkers(model, take), 0, 99), 1.60 / 1.75, 0.01);
+  EXPECT_NEAR(EstimateSubjectScale(body, take, BindMarkers(model, take), {{0, 99}}), 1.60 / 1.75, 0.01);
   const core::BodyTemplate scaled = ScaledBodyTemplate(body, 1.60 / 1.75);
   EXPECT_NEAR(scaled.height_m, 1.60, 1e-12);
   EXPECT_THROW(ScaledBodyTemplate(body, 0.0), core::Error);
-  EXPECT_THROW(EstimateSubjectScale(body, take, BindMarkers(model, take), 50, 100), core::Error);
+  EXPECT_THROW(EstimateSubjectScale(body, take, BindMarkers(model, take), {{50, 100}}), core::Error);
+  EXPECT_THROW(EstimateSubjectScale(body, take, BindMarkers(model, take), {}), core::Error);
 }
 
 }  // namespace

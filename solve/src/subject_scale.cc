@@ -16,11 +16,8 @@ constexpr double kMinPairDistanceM = 0.03;
 }  // namespace
 
 double EstimateSubjectScale(const core::BodyTemplate& body, const core::MarkerTrajectories& take,
-                            const MarkerBinding& binding, int first_frame, int last_frame) {
-  if (first_frame < 0 || last_frame >= take.FrameCount() || first_frame > last_frame) {
-    throw core::Error("subject scale: frames " + std::to_string(first_frame) + " to " + std::to_string(last_frame) +
-                      " are not within the take's " + std::to_string(take.FrameCount()));
-  }
+                            const MarkerBinding& binding, const std::vector<FrameRange>& ranges) {
+  const std::vector<int> frames = FramesOfRanges(ranges, take.FrameCount(), "subject scale");
   const std::vector<core::MarkerAttachment>& markers = body.marker_set.markers;
   struct Pair {
     int a, b;
@@ -35,10 +32,10 @@ double EstimateSubjectScale(const core::BodyTemplate& body, const core::MarkerTr
       if (distance >= kMinPairDistanceM) pairs.push_back({static_cast<int>(a), static_cast<int>(b), distance});
     }
   }
-  const int span = last_frame - first_frame + 1;
-  const int step = std::max(1, span / kMaxFrames);
+  const std::size_t step = std::max<std::size_t>(1, frames.size() / kMaxFrames);
   std::vector<double> ratios;
-  for (int frame = first_frame; frame <= last_frame; frame += step) {
+  for (std::size_t index = 0; index < frames.size(); index += step) {
+    const int frame = frames[index];
     for (const Pair& pair : pairs) {
       const core::MarkerSample& a = take.At(frame, binding.trajectory_of_marker[pair.a]);
       const core::MarkerSample& b = take.At(frame, binding.trajectory_of_marker[pair.b]);

@@ -1,13 +1,15 @@
 #pragma once
-// Subject calibration: a body template fitted to one performer, from a range
-// of a take in which they stand still and/or move each joint through its
-// range, so that one calibration serves every take of that subject.
+// Subject calibration: a body template fitted to one performer, from frames
+// of a take in which they stand still (a static trial) and/or move each
+// joint through its range, so that one calibration serves every take of
+// that subject.
 //
 // 1. The template is scaled to the subject (EstimateSubjectScale).
-// 2. The range (at most 1500 of its frames, evenly strided) is solved frame
-//    to frame by inverse kinematics (PoseSolver); the calibration frames
-//    are, for every degree of freedom of every joint, the frames where it is
-//    least and greatest, filled up with evenly spread ones to max_frames.
+// 2. The frames (at most 1500, evenly strided, and every static frame) are
+//    solved frame to frame by inverse kinematics (PoseSolver); the
+//    calibration frames are the static frames, then for every degree of
+//    freedom of every joint the frames where it is least and greatest,
+//    filled up with evenly spread ones to max_frames.
 // 3. One least-squares problem (Ceres) over those poses together with every
 //    joint's offset in its parent and every marker's offset in its joint:
 //    the markers' residuals under the IK's robust loss, and priors, each in
@@ -34,6 +36,7 @@
 
 #include "opticap/core/body_template.h"
 #include "opticap/core/trajectories.h"
+#include "opticap/solve/frame_range.h"
 #include "opticap/solve/ik_options.h"
 
 namespace opticap::solve {
@@ -68,6 +71,7 @@ struct MarkerOffsetChange {
 
 struct SubjectCalibrationReport {
   int frames_used = 0;
+  std::vector<int> frames;  // the calibration frames, indices into the take
   double scale = 1.0;
   double rms_before_m = 0.0;  // marker residual RMS with the scaled template
   double rms_after_m = 0.0;   // and with the calibrated subject
@@ -83,11 +87,13 @@ struct SubjectCalibration {
   SubjectCalibrationReport report;
 };
 
-// Frames first_frame to last_frame (indices into the take, inclusive).
-// Throws core::Error when the options fail Check, the range is empty or
-// outside the take, the take's labels match none of the template's markers,
-// or fewer than 1 frame of the range has enough markers.
+// On the frames of `ranges` (frame_range.h): a one-frame range is a static
+// trial, whose frame is always among the calibration frames; longer ranges
+// (a range of motion) give the rest. Throws core::Error when the options
+// fail Check, there is no range or one is empty or outside the take, the
+// take's labels match none of the template's markers, a static frame has
+// too few markers to solve, or no frame of the ranges has enough.
 SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::MarkerTrajectories& take,
-                                    int first_frame, int last_frame, const SubjectCalibrationOptions& options);
+                                    const std::vector<FrameRange>& ranges, const SubjectCalibrationOptions& options);
 
 }  // namespace opticap::solve
