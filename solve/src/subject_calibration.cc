@@ -324,7 +324,8 @@ SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::
                       " frames asked for (from " + std::to_string(take.FirstFrame() + range_frames.front()) + " to " +
                       std::to_string(take.FirstFrame() + range_frames.back()) + ") has enough markers");
   }
-  // The range solved frame to frame with the scaled template.
+  // The frames solved one after another with the scaled template (warm
+  // from the one before where they are near enough).
   PoseSolver solver(model, options.ik);
   std::vector<std::pair<int, std::vector<double>>> solved;
   std::vector<double> parameters;
