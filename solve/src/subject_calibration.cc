@@ -304,6 +304,7 @@ SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::
     if (range.first == range.last) static_frames.push_back(range.first);
   }
   std::vector<int> candidates;
+  std::vector<int> static_indices;  // into `candidates`, and so into `solved` below
   FrameMarkers markers(model.MarkerCount());
   const std::size_t stride = (range_frames.size() + kMaxRangeFrames - 1) / kMaxRangeFrames;
   for (std::size_t index = 0; index < range_frames.size(); ++index) {
@@ -312,6 +313,7 @@ SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::
     if (index % stride != 0 && !is_static) continue;
     FrameMarkersOf(take, binding, frame, markers);
     if (options.ik.EnoughMarkers(markers.SeenCount(), model.MarkerCount())) {
+      if (is_static) static_indices.push_back(static_cast<int>(candidates.size()));
       candidates.push_back(frame);
     } else if (is_static) {
       throw core::Error("subject calibration: static frame " + std::to_string(take.FirstFrame() + frame) + " has " +
@@ -334,12 +336,6 @@ SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::
     const bool warm = !solved.empty() && frame - solved.back().first <= options.ik.max_warm_gap_frames;
     solver.Solve(markers, warm, parameters);
     solved.emplace_back(frame, parameters);
-  }
-  std::vector<int> static_indices;  // into `solved`
-  for (std::size_t index = 0; index < solved.size(); ++index) {
-    if (std::find(static_frames.begin(), static_frames.end(), solved[index].first) != static_frames.end()) {
-      static_indices.push_back(static_cast<int>(index));
-    }
   }
   std::vector<std::unique_ptr<CalibrationFrame>> frames;
   std::size_t next = 0;
