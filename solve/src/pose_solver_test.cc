@@ -185,9 +185,11 @@ TEST(TakeSolverTest, SmoothingAveragesAwayTheNoiseOfPoorlyFixedJoints) {
   EXPECT_LT(smoothed.report.rms_m, 1.1 * walk.solution.report.rms_m);
 
   // Filled, filtered and smoothed: on this take the position maximum falls
-  // within the goal and the angle maximum (an upper arm below a clavicle
-  // whose one marker is missing for two frames) just above it. Over noise
-  // seeds 1 to 6 the maxima span 4.3–6.2 mm and 3.2–4.8 degrees.
+  // within the goal and the angle maximum (the left upper arm at the take's
+  // first frame, where LFRM is missing, the filter leaves the end sample's
+  // noise and smoothing has one neighbour) just above it. Over noise seeds
+  // 1 to 6 the maxima span 4.3–6.2 mm and 3.2–4.8 degrees, most of them at
+  // the first frame.
   FillAndFilter(model, kFilterHz, walk.take.markers);
   const TakeSolution all = SolveTake(model, walk.take.markers, Smoothing());
   const MotionErrors all_errors = CompareMotions(skeleton, walk.take.truth, all.motion, compared);
