@@ -1,5 +1,6 @@
 // `opticap solve TAKE.c3d --skeleton NAME|FILE [--subject SUBJECT.toml |
-// --calibrate-frames A:B[,C:D…] [--save-subject SUBJECT.toml]] --out TAKE.bvh
+// --calibrate-frames A:B[,C:D…] [--calibrate-iterations N] [--save-subject SUBJECT.toml]]
+// --out TAKE.bvh
 // [--report FILE.json] [--fill-gaps N] [--filter-hz F] [--smooth W] [--height M]
 // [--threads N] [--euler ORDER] [--units m|cm|mm|in|NUMBER] [--up y|z]`:
 // labelled marker trajectories, gaps filled and low-pass filtered if asked
@@ -52,12 +53,14 @@ constexpr const char* kLabelHint = "label it first: opticap reconstruct ... --ma
 constexpr long long kMaxThreads = 1024;
 constexpr std::size_t kWorstMarkersShown = 3;
 constexpr long long kMaxGapFrames = 100000;
+constexpr long long kMaxCalibrationIterations = 100000;
 // --smooth beyond this holds every joint still.
 constexpr double kMaxSmoothMmPerDeg = 1000.0;
 
 constexpr const char* kSolveHelp =
     "usage: opticap solve TAKE.c3d --skeleton NAME|FILE --out TAKE.bvh [--report FILE.json]\n"
-    "                     [--subject SUBJECT.toml | --calibrate-frames A:B[,C:D...] [--save-subject SUBJECT.toml]]\n"
+    "                     [--subject SUBJECT.toml | --calibrate-frames A:B[,C:D...] [--calibrate-iterations N]\n"
+    "                      [--save-subject SUBJECT.toml]]\n"
     "                     [--fill-gaps N] [--filter-hz F] [--smooth W] [--height M] [--threads N]\n"
     "                     [--euler ORDER] [--units m|cm|mm|in|NUMBER] [--up y|z]\n"
     "\n"
@@ -77,6 +80,8 @@ constexpr const char* kSolveHelp =
     "                          for every frame): a range of motion and/or standing;\n"
     "                          A:A is a static frame, always used; several ranges\n"
     "                          join with commas (1:1,200:900)\n"
+    "  --calibrate-iterations N  the calibration's limit of solver iterations\n"
+    "                          (default 1000); a calibration stopped at it warns\n"
     "  --save-subject FILE     write that calibration as a subject file\n"
     "  --subject FILE          solve with a subject file saved before (a body\n"
     "                          template calibrated from --skeleton)\n"
@@ -112,6 +117,7 @@ struct SolveCommandOptions {
   // for "all".
   bool calibrate = false;
   std::vector<std::pair<int, int>> calibrate_ranges;
+  int calibrate_iterations = solve::SubjectCalibrationOptions{}.max_iterations;
   std::optional<fs::path> save_subject_path;
   triangulate::GapFillOptions gap_filling;
   triangulate::TrajectoryFilterOptions filter;
@@ -132,6 +138,13 @@ struct SolveCommandOptions {
     if (const auto frames = command_line.Value("--calibrate-frames")) {
       options.calibrate = true;
       if (*frames != "all") options.calibrate_ranges = ParseFrameRanges(*frames);
+    }
+    if (const auto iterations = command_line.Integer("--calibrate-iterations")) {
+      if (!options.calibrate) throw UsageError("solve: --calibrate-iterations needs --calibrate-frames");
+      if (*iterations < 1 || *iterations > kMaxCalibrationIterations) {
+        throw UsageError("solve: --calibrate-iterations must be in 1.." + std::to_string(kMaxCalibrationIterations));
+      }
+      options.calibrate_iterations = static_cast<int>(*iterations);
     }
     if (const auto save = command_line.Value("--save-subject")) {
       if (!options.calibrate) throw UsageError("solve: --save-subject needs --calibrate-frames");
@@ -277,6 +290,7 @@ Subject MakeSubject(const SolveCommandOptions& options, const core::BodyTemplate
   if (ranges.empty()) ranges.push_back({0, take.FrameCount() - 1});
   solve::SubjectCalibrationOptions calibration_options;
   calibration_options.ik = options.ik;
+  calibration_options.max_iterations = options.calibrate_iterations;
   if (::isatty(STDERR_FILENO) != 0) std::fprintf(stderr, "solve: calibrating the subject...\n");
   solve::SubjectCalibration calibration;
   try {
@@ -353,7 +367,8 @@ nlohmann::ordered_json CalibrationJson(const solve::SubjectCalibrationReport& re
   return {{"frames_used", report.frames_used},     {"frames", std::move(frames)}, {"scale", report.scale},
           {"rms_before_mm", report.rms_before_m * 1000.0}, {"rms_after_mm", report.rms_after_m * 1000.0},
           {"max_after_mm", report.max_after_m * 1000.0},   {"iterations", report.iterations},
-          {"time_s", report.seconds},              {"bones", std::move(bones)},
+          {"converged", report.converged},         {"time_s", report.seconds},
+          {"bones", std::move(bones)},
           {"markers", std::move(markers)}};
 }
 
@@ -505,7 +520,7 @@ int RunSolve(const std::vector<std::string>& args) {
   const CommandLine command_line("solve", args,
                                  {"--skeleton", "--out", "--report", "--height", "--threads", "--euler", "--units",
                                   "--up", "--subject", "--calibrate-frames", "--save-subject", "--fill-gaps",
-                                  "--filter-hz", "--smooth"},
+                                  "--filter-hz", "--smooth", "--calibrate-iterations"},
                                  {"--help"});
   if (command_line.Has("--help")) {
     std::cout << kSolveHelp;
@@ -530,12 +545,21 @@ int RunSolve(const std::vector<std::string>& args) {
   const Subject subject = MakeSubject(options, body, take);
   if (subject.calibration) {
     const solve::SubjectCalibrationReport& calibration = *subject.calibration;
-    std::printf("subject:        calibrated on %d frame%s, scale %.3f, marker residual RMS %.2f -> %.2f mm (%.1f s)\n",
-                calibration.frames_used, calibration.frames_used == 1 ? "" : "s", calibration.scale,
-                calibration.rms_before_m * 1000.0, calibration.rms_after_m * 1000.0, calibration.seconds);
+    std::printf(
+        "subject:        calibrated on %d frame%s, scale %.3f, marker residual RMS %.2f -> %.2f mm, %d iterations "
+        "(%.1f s)\n",
+        calibration.frames_used, calibration.frames_used == 1 ? "" : "s", calibration.scale,
+        calibration.rms_before_m * 1000.0, calibration.rms_after_m * 1000.0, calibration.iterations,
+        calibration.seconds);
     if (options.save_subject_path) std::printf("subject file:   %s\n", options.save_subject_path->c_str());
   }
   std::vector<std::string> warnings;
+  if (subject.calibration && !subject.calibration->converged) {
+    warnings.push_back("the subject calibration stopped at its limit of " +
+                       std::to_string(options.calibrate_iterations) +
+                       " iterations before converging, short of its best fit; --calibrate-iterations raises the limit");
+    PrintWarning(options.take_path, warnings.back());
+  }
   if (subject.calibration) {
     std::vector<std::string> stretched;
     for (const solve::BoneLengthChange& bone : subject.calibration->bones) {

@@ -533,6 +533,21 @@ TEST_F(CliSolveTest, CalibratesTheSubjectOnOneFrame) {
     EXPECT_GE(frames[i].get<int>(), 30);
     EXPECT_LE(frames[i].get<int>(), 60);
   }
+
+  // Cut short by --calibrate-iterations: said on stderr and in the report.
+  const CommandResult cut_short =
+      Solve(TakePath(),
+            {"--height", "1.9", "--calibrate-frames", "1:1", "--calibrate-iterations", "1", "--report",
+             report_path.string()},
+            *folder_ / "short.bvh");
+  ASSERT_EQ(cut_short.exit_status, 0) << cut_short.err;
+  const std::string stopped = "the subject calibration stopped at its limit of 1 iterations before converging";
+  EXPECT_TRUE(Holds(cut_short.err, stopped)) << cut_short.err;
+  EXPECT_TRUE(Holds(cut_short.out, "mm, 1 iterations (")) << cut_short.out;
+  const nlohmann::json short_report = ReadJson(report_path);
+  EXPECT_FALSE(short_report["calibration"]["converged"].get<bool>());
+  EXPECT_EQ(short_report["calibration"]["iterations"].get<int>(), 1);
+  EXPECT_TRUE(Holds(short_report["warnings"].dump(), stopped)) << short_report["warnings"];
 }
 
 // A skeleton of the wrong height calibrated on the take: the subject file it
@@ -559,6 +574,8 @@ TEST_F(CliSolveTest, CalibratesTheSubjectAndSavesItForLaterTakes) {
     EXPECT_FALSE(bone["at_range_end"].get<bool>()) << bone["joint"];
   }
   EXPECT_FALSE(Holds(calibrated.err, "plausible range")) << calibrated.err;
+  EXPECT_TRUE(report["calibration"]["converged"].get<bool>());
+  EXPECT_FALSE(Holds(calibrated.err, "before converging")) << calibrated.err;
   EXPECT_LT(report["rms_mm"].get<double>(), 0.5);
   ASSERT_TRUE(fs::exists(subject_path));
 
@@ -584,6 +601,12 @@ TEST_F(CliSolveTest, CalibratesTheSubjectAndSavesItForLaterTakes) {
   }
   ExpectOneLineError(Solve(TakePath(), {"--save-subject", subject_path.string()}, bvh), 2,
                      {"--save-subject needs --calibrate-frames"}, bvh);
+  ExpectOneLineError(Solve(TakePath(), {"--calibrate-iterations", "50"}, bvh), 2,
+                     {"--calibrate-iterations needs --calibrate-frames"}, bvh);
+  for (const char* bad : {"0", "-3", "100001"}) {
+    ExpectOneLineError(Solve(TakePath(), {"--calibrate-frames", "all", "--calibrate-iterations", bad}, bvh), 2,
+                       {"--calibrate-iterations must be in 1..100000"}, bvh);
+  }
   ExpectOneLineError(Solve(TakePath(), {"--calibrate-frames", "1:100000"}, bvh), 1,
                      {TakePath().string(), "--calibrate-frames asks for 1:100000"}, bvh);
   ExpectOneLineError(Solve(TakePath(), {"--calibrate-frames", "1:1,50:100000"}, bvh), 1,

@@ -68,9 +68,12 @@ SolvedTake SolveWithCalibration(const RealTake& real) {
   const solve::SubjectCalibration calibration =
       solve::CalibrateSubject(core::BuiltInBodyTemplate(real.skeleton), take, {{0, take.FrameCount() - 1}}, {});
   const solve::SubjectCalibrationReport& calibration_report = calibration.report;
-  std::printf("%s: calibrated on all %d frames (%d used): scale %.3f, residual RMS %.2f -> %.2f mm, %.1f s\n",
-              real.file, take.FrameCount(), calibration_report.frames_used, calibration_report.scale,
-              calibration_report.rms_before_m * 1e3, calibration_report.rms_after_m * 1e3, calibration_report.seconds);
+  std::printf(
+      "%s: calibrated on all %d frames (%d used): scale %.3f, residual RMS %.2f -> %.2f mm, %d iterations (%s), "
+      "%.1f s\n",
+      real.file, take.FrameCount(), calibration_report.frames_used, calibration_report.scale,
+      calibration_report.rms_before_m * 1e3, calibration_report.rms_after_m * 1e3, calibration_report.iterations,
+      calibration_report.converged ? "converged" : "stopped at the limit", calibration_report.seconds);
   for (const solve::BoneLengthChange& bone : calibration_report.bones) {
     if (!bone.at_range_end) continue;
     std::printf("  %s at the end of its plausible range: %.1f -> %.1f mm\n", bone.joint.c_str(), bone.template_m * 1e3,
@@ -107,6 +110,8 @@ TEST_P(SolveRealTake, FitsEveryFrameWithinTheRmsGoal) {
   EXPECT_EQ(report.frames_interpolated, 0);
   EXPECT_EQ(report.frames_solved, static_cast<int>(report.frames.size()));
   EXPECT_LE(report.rms_m, 0.010);
+  // The default iteration limit leaves room for a real take's calibration.
+  EXPECT_TRUE(solved.calibration.converged);
   // The take's markers pull some bones far (without the range, 85_02's
   // clavicles start 1 mm from the spine's top and its feet grow by half);
   // every bone stays within its plausible range of the template's length.

@@ -424,6 +424,7 @@ SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
   report.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  report.converged = summary.termination_type == ceres::CONVERGENCE;
 
   calibration.subject = WithGeometry(scaled, geometry);
   const Misfit after = MisfitOf(SkeletonModel(calibration.subject), frames);

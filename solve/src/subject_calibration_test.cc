@@ -99,6 +99,7 @@ TEST(SubjectCalibrationTest, RecoversBonesAndMarkerOffsetsFromARangeOfMotion) {
   std::printf("scale %.4f, %d frames, residual RMS %.2f -> %.3f mm (max %.3f mm), %d iterations, %.2f s\n",
               report.scale, report.frames_used, report.rms_before_m * 1e3, report.rms_after_m * 1e3,
               report.max_after_m * 1e3, report.iterations, report.seconds);
+  EXPECT_TRUE(report.converged);
 
   const std::map<std::string, double> truth = BoneLengths(performer.skeleton);
   const std::map<std::string, double> calibrated = BoneLengths(calibration.subject.skeleton);
@@ -260,6 +261,26 @@ TEST(SubjectCalibrationTest, TakesAStaticFrameAndARangeOfMotionTogether) {
   } catch (const core::Error& error) {
     EXPECT_NE(std::string(error.what()).find("static frame 1 has 0 of"), std::string::npos) << error.what();
   }
+}
+
+// A calibration cut short by its iteration limit says so, so that a user
+// can tell a subject short of its best fit from one at it.
+TEST(SubjectCalibrationTest, SaysWhenItStopsAtItsIterationLimit) {
+  const core::MarkerTrajectories take = RangeOfMotion(PerformerUnlikeTheTemplate(), 100);
+  const core::BodyTemplate body = core::BuiltInBodyTemplate("cmu41");
+  SubjectCalibrationOptions options;
+  options.max_iterations = 2;
+  const SubjectCalibrationReport cut_short = CalibrateSubject(body, take, {{0, 99}}, options).report;
+  EXPECT_FALSE(cut_short.converged);
+  EXPECT_EQ(cut_short.iterations, 2);
+  const SubjectCalibrationReport whole = CalibrateSubject(body, take, {{0, 99}}, {}).report;
+  std::printf("2 iterations: residual RMS %.3f mm; converged after %d: %.3f mm\n", cut_short.rms_after_m * 1e3,
+              whole.iterations, whole.rms_after_m * 1e3);
+  EXPECT_TRUE(whole.converged);
+  EXPECT_LT(whole.iterations, SubjectCalibrationOptions{}.max_iterations);
+  EXPECT_LT(whole.rms_after_m, cut_short.rms_after_m);
+  options.max_iterations = 0;
+  EXPECT_THROW(CalibrateSubject(body, take, {{0, 99}}, options), core::Error);
 }
 
 TEST(SubjectCalibrationTest, ScaleOfATemplateOfTheWrongHeight) {

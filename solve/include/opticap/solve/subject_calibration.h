@@ -48,7 +48,7 @@ struct SubjectCalibrationOptions {
   double joint_offset_sigma_m = 0.05;
   double symmetry_sigma_m = 0.002;
   double bone_length_range = 0.25;  // ±25 % of the scaled template's length
-  int max_iterations = 300;
+  int max_iterations = 1000;
   IkOptions ik;  // loss, limits, rest pull; its thread count is used
 
   void Check() const;  // throws core::Error naming the option
@@ -77,6 +77,10 @@ struct SubjectCalibrationReport {
   double rms_after_m = 0.0;   // and with the calibrated subject
   double max_after_m = 0.0;
   int iterations = 0;
+  // Levenberg–Marquardt met its tolerance (no iteration lowered the cost by
+  // more than 1e-7 of it) within max_iterations; false when it stopped at
+  // the limit, with the subject short of the optimum.
+  bool converged = false;
   double seconds = 0.0;
   std::vector<BoneLengthChange> bones;
   std::vector<MarkerOffsetChange> markers;
