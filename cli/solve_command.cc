@@ -414,6 +414,11 @@ std::string FrameRanges(const std::vector<int>& frames) {
   return text;
 }
 
+// "1 frame", "60 frames".
+std::string Counted(int count, const char* noun) {
+  return std::to_string(count) + " " + noun + (count == 1 ? "" : "s");
+}
+
 std::string Joined(const std::vector<std::string>& names, const char* separator = " ") {
   std::string text;
   for (const std::string& name : names) {
@@ -545,19 +550,20 @@ int RunSolve(const std::vector<std::string>& args) {
   const Subject subject = MakeSubject(options, body, take);
   if (subject.calibration) {
     const solve::SubjectCalibrationReport& calibration = *subject.calibration;
-    std::printf(
-        "subject:        calibrated on %d frame%s, scale %.3f, marker residual RMS %.2f -> %.2f mm, %d iterations "
-        "(%.1f s)\n",
-        calibration.frames_used, calibration.frames_used == 1 ? "" : "s", calibration.scale,
-        calibration.rms_before_m * 1000.0, calibration.rms_after_m * 1000.0, calibration.iterations,
-        calibration.seconds);
+    std::printf("subject:        calibrated on %s, scale %.3f, marker residual RMS %.2f -> %.2f mm, %s (%.1f s)\n",
+                Counted(calibration.frames_used, "frame").c_str(), calibration.scale,
+                calibration.rms_before_m * 1000.0, calibration.rms_after_m * 1000.0,
+                Counted(calibration.iterations, "iteration").c_str(), calibration.seconds);
     if (options.save_subject_path) std::printf("subject file:   %s\n", options.save_subject_path->c_str());
   }
   std::vector<std::string> warnings;
   if (subject.calibration && !subject.calibration->converged) {
-    warnings.push_back("the subject calibration stopped at its limit of " +
-                       std::to_string(options.calibrate_iterations) +
-                       " iterations before converging, short of its best fit; --calibrate-iterations raises the limit");
+    const int iterations = subject.calibration->iterations;
+    warnings.push_back(iterations >= options.calibrate_iterations
+                           ? "the subject calibration stopped at its limit of " + Counted(iterations, "iteration") +
+                                 " before converging, short of its best fit; --calibrate-iterations raises the limit"
+                           : "the subject calibration stopped after " + Counted(iterations, "iteration") +
+                                 " without converging (the solver found no further step), short of its best fit");
     PrintWarning(options.take_path, warnings.back());
   }
   if (subject.calibration) {

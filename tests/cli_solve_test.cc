@@ -541,9 +541,9 @@ TEST_F(CliSolveTest, CalibratesTheSubjectOnOneFrame) {
              report_path.string()},
             *folder_ / "short.bvh");
   ASSERT_EQ(cut_short.exit_status, 0) << cut_short.err;
-  const std::string stopped = "the subject calibration stopped at its limit of 1 iterations before converging";
+  const std::string stopped = "the subject calibration stopped at its limit of 1 iteration before converging";
   EXPECT_TRUE(Holds(cut_short.err, stopped)) << cut_short.err;
-  EXPECT_TRUE(Holds(cut_short.out, "mm, 1 iterations (")) << cut_short.out;
+  EXPECT_TRUE(Holds(cut_short.out, "mm, 1 iteration (")) << cut_short.out;
   const nlohmann::json short_report = ReadJson(report_path);
   EXPECT_FALSE(short_report["calibration"]["converged"].get<bool>());
   EXPECT_EQ(short_report["calibration"]["iterations"].get<int>(), 1);
