@@ -197,6 +197,14 @@ TEST(TakeSolverTest, SmoothingAveragesAwayTheNoiseOfPoorlyFixedJoints) {
   EXPECT_LT(all_errors.max_position_m, 5e-3);
   EXPECT_LT(all_errors.max_local_angle_rad, 3.5 * kDeg);
   EXPECT_LT(all_errors.rms_local_angle_rad, 1.0 * kDeg);
+  // Away from the take's ends the maxima are those of the joints one marker
+  // turns under 1 mm of noise: about 3 degrees on any seed.
+  std::vector<int> inner_frames;
+  for (int frame = 5; frame + 5 < walk.take.markers.FrameCount(); ++frame) inner_frames.push_back(frame);
+  const MotionErrors inner_errors = CompareMotions(skeleton, walk.take.truth, all.motion, compared, inner_frames);
+  PrintErrors("the same, 5 frames at either end left out", skeleton, inner_errors);
+  EXPECT_LE(inner_errors.max_local_angle_rad, all_errors.max_local_angle_rad);
+  EXPECT_LT(inner_errors.max_local_angle_rad, 3.5 * kDeg);
 }
 
 TEST(TakeSolverTest, SmoothingPerfectMarkersCostsTheMotionLittle) {
