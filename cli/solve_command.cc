@@ -492,13 +492,19 @@ std::string WorstMarkers(const solve::TakeSolveReport& report) {
   return text.empty() ? "none" : text;
 }
 
-void PrintSummary(const SolveCommandOptions& options, const core::BodyTemplate& body,
-                  const solve::SkeletonModel& model, const solve::TakeSolveReport& report,
-                  const solve::MarkerBinding& binding) {
-  const int frames = static_cast<int>(report.frames.size());
-  std::printf("take:           %s (%d frames)\n", options.take_path.c_str(), frames);
+// What is solved, said before the long part: the take and the skeleton.
+void PrintTakeAndSkeleton(const SolveCommandOptions& options, const core::MarkerTrajectories& take,
+                          const core::BodyTemplate& body, const solve::SkeletonModel& model,
+                          const solve::MarkerBinding& binding) {
+  std::printf("take:           %s (%d frames)\n", options.take_path.c_str(), take.FrameCount());
   std::printf("skeleton:       %s (%d joints, %d markers; %d in the take)\n", body.name.c_str(), model.JointCount(),
               model.MarkerCount(), binding.BoundCount());
+}
+
+// What the solve did, after it.
+void PrintSummary(const SolveCommandOptions& options, const solve::TakeSolveReport& report,
+                  const solve::MarkerBinding& binding) {
+  const int frames = static_cast<int>(report.frames.size());
   std::printf("frames:         %d solved, %d interpolated (too few markers), %d cold starts\n", report.frames_solved,
               report.frames_interpolated, report.cold_starts);
   if (report.smoothing_sweeps > 0) {
@@ -546,7 +552,9 @@ int RunSolve(const std::vector<std::string>& args) {
   };
   // Before calibrating, so that an unlabelled take fails at once.
   const solve::SkeletonModel template_model(body);
-  const TakePreparation preparation = PrepareTake(options, template_model, bind(template_model), take);
+  const solve::MarkerBinding template_binding = bind(template_model);
+  PrintTakeAndSkeleton(options, take, body, template_model, template_binding);
+  const TakePreparation preparation = PrepareTake(options, template_model, template_binding, take);
   const Subject subject = MakeSubject(options, body, take);
   if (subject.calibration) {
     const solve::SubjectCalibrationReport& calibration = *subject.calibration;
@@ -616,7 +624,7 @@ int RunSolve(const std::vector<std::string>& args) {
   }
 
   io::WriteBvh(options.out_path, model.skeleton(), solution.motion, options.bvh);
-  PrintSummary(options, body, model, report, binding);
+  PrintSummary(options, report, binding);
   if (options.report_path) {
     nlohmann::ordered_json json = ReportJson(report, binding, take, body.name, warnings);
     AddPreparationJson(options, preparation, json);
