@@ -516,6 +516,14 @@ TEST_F(CliSolveTest, CalibratesTheSubjectOnOneFrame) {
             *folder_ / "static.bvh");
   ASSERT_EQ(result.exit_status, 0) << result.err;
   EXPECT_TRUE(Holds(result.out, "subject:        calibrated on 1 frame,")) << result.out;
+  // The summary reads in the order the work is done.
+  std::size_t previous = 0;
+  for (const char* line : {"take:", "skeleton:", "subject:", "frames:", "residual:", "written to:", "report:"}) {
+    const std::size_t at = result.out.find(line);
+    ASSERT_NE(at, std::string::npos) << line << " in " << result.out;
+    EXPECT_GE(at, previous) << line << " in " << result.out;
+    previous = at;
+  }
   const nlohmann::json report = ReadJson(report_path);
   EXPECT_EQ(report["calibration"]["frames_used"].get<int>(), 1);
   EXPECT_EQ(report["calibration"]["frames"], nlohmann::json::array({1}));
