@@ -26,7 +26,9 @@
 //        the subject, not for a bone no subject has),
 //      - left/right symmetry: a Left… joint's offset mirrors (x → −x) its
 //        Right… twin's (symmetry_sigma_m),
-//    and the IK's joint limits and rest pull on every pose.
+//    and the IK's joint limits and rest pull on every pose. Levenberg–
+//    Marquardt runs until an iteration lowers the cost by less than 1e-7
+//    of it, or for max_iterations (the report says which: converged).
 // End Sites (no marker below them) keep the scaled template's offsets.
 // What the markers cannot tell apart (where along a hinge's axis its joint
 // lies, where in the pelvis the root's origin lies) the priors settle.
