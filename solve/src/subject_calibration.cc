@@ -79,6 +79,16 @@ struct RootChildrenPrior {
   }
 };
 
+// A bone's plausible lengths: within `fraction` of the scaled template's.
+struct LengthRange {
+  double low_m;
+  double high_m;
+};
+
+LengthRange PlausibleLengths(double template_m, double fraction) {
+  return {template_m * (1.0 - fraction), template_m * (1.0 + fraction)};
+}
+
 // weight · how far a bone's length |o| lies outside [low_m, high_m], 0
 // within: a steep wall at the ends of its plausible range.
 struct BoneLengthRange {
@@ -397,9 +407,9 @@ SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::
                              nullptr, offset);
     const double length0_m = template_geometry.joint_offsets[j].norm();
     if (length0_m > 0.0) {
-      const double reach_m = options.bone_length_range * length0_m;
+      const LengthRange range = PlausibleLengths(length0_m, options.bone_length_range);
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BoneLengthRange, 1, 3>(new BoneLengthRange{
-                                   length0_m - reach_m, length0_m + reach_m, options.noise_m / kRangeWallSigmaM}),
+                                   range.low_m, range.high_m, options.noise_m / kRangeWallSigmaM}),
                                nullptr, offset);
     }
     const int twin = RightTwin(scaled.skeleton, j);
@@ -433,8 +443,9 @@ SubjectCalibration CalibrateSubject(const core::BodyTemplate& body, const core::
   for (int j = 1; j < model.JointCount(); ++j) {
     const double template_m = template_geometry.joint_offsets[j].norm();
     const double subject_m = geometry.joint_offsets[j].norm();
+    const LengthRange range = PlausibleLengths(template_m, options.bone_length_range);
     const bool at_range_end =
-        template_m > 0.0 && std::abs(subject_m - template_m) > options.bone_length_range * template_m - kRangeEndM;
+        template_m > 0.0 && (subject_m > range.high_m - kRangeEndM || subject_m < range.low_m + kRangeEndM);
     report.bones.push_back({scaled.skeleton.joint(j).name, template_m, subject_m, at_range_end});
   }
   for (int m = 0; m < model.MarkerCount(); ++m) {
