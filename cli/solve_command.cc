@@ -556,6 +556,7 @@ int RunSolve(const std::vector<std::string>& args) {
   PrintTakeAndSkeleton(options, take, body, template_model, template_binding);
   const TakePreparation preparation = PrepareTake(options, template_model, template_binding, take);
   const Subject subject = MakeSubject(options, body, take);
+  std::vector<std::string> warnings;
   if (subject.calibration) {
     const solve::SubjectCalibrationReport& calibration = *subject.calibration;
     std::printf("subject:        calibrated on %s, scale %.3f, marker residual RMS %.2f -> %.2f mm, %s (%.1f s)\n",
@@ -563,20 +564,17 @@ int RunSolve(const std::vector<std::string>& args) {
                 calibration.rms_before_m * 1000.0, calibration.rms_after_m * 1000.0,
                 Counted(calibration.iterations, "iteration").c_str(), calibration.seconds);
     if (options.save_subject_path) std::printf("subject file:   %s\n", options.save_subject_path->c_str());
-  }
-  std::vector<std::string> warnings;
-  if (subject.calibration && !subject.calibration->converged) {
-    const int iterations = subject.calibration->iterations;
-    warnings.push_back(iterations >= options.calibrate_iterations
-                           ? "the subject calibration stopped at its limit of " + Counted(iterations, "iteration") +
-                                 " before converging, short of its best fit; --calibrate-iterations raises the limit"
-                           : "the subject calibration stopped after " + Counted(iterations, "iteration") +
-                                 " without converging (the solver found no further step), short of its best fit");
-    PrintWarning(options.take_path, warnings.back());
-  }
-  if (subject.calibration) {
+    if (!calibration.converged) {
+      const std::string iterations = Counted(calibration.iterations, "iteration");
+      warnings.push_back(calibration.iterations >= options.calibrate_iterations
+                             ? "the subject calibration stopped at its limit of " + iterations +
+                                   " before converging, short of its best fit; --calibrate-iterations raises the limit"
+                             : "the subject calibration stopped after " + iterations +
+                                   " without converging (the solver found no further step), short of its best fit");
+      PrintWarning(options.take_path, warnings.back());
+    }
     std::vector<std::string> stretched;
-    for (const solve::BoneLengthChange& bone : subject.calibration->bones) {
+    for (const solve::BoneLengthChange& bone : calibration.bones) {
       if (!bone.at_range_end) continue;
       char text[128];
       std::snprintf(text, sizeof text, "%s (%.0f -> %.0f mm)", bone.joint.c_str(), bone.template_m * 1000.0,
