@@ -10,6 +10,7 @@ opticap_add_library(core
     src/image.cc
     src/marker_set.cc
     src/motion.cc
+    src/natural_order.cc
     src/rig.cc
     src/rotation_fit.cc
     src/shortest_arc.cc
@@ -24,6 +25,7 @@ opticap_add_test(core camera_test SOURCES src/camera_test.cc DEPS opticap::core)
 opticap_add_test(core euler_test SOURCES src/euler_test.cc DEPS opticap::core)
 opticap_add_test(core forward_kinematics_test SOURCES src/forward_kinematics_test.cc DEPS opticap::core)
 opticap_add_test(core image_test SOURCES src/image_test.cc DEPS opticap::core)
+opticap_add_test(core natural_order_test SOURCES src/natural_order_test.cc DEPS opticap::core)
 opticap_add_test(core rotation_fit_test SOURCES src/rotation_fit_test.cc DEPS opticap::core)
 opticap_add_test(core shortest_arc_test SOURCES src/shortest_arc_test.cc DEPS opticap::core)
 opticap_add_test(core skeleton_test SOURCES src/skeleton_test.cc DEPS opticap::core)

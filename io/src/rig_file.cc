@@ -13,6 +13,7 @@
 #include <toml++/toml.h>
 
 #include "opticap/core/error.h"
+#include "opticap/core/natural_order.h"
 #include "opticap/io/atomic_file.h"
 #include "rodrigues.h"
 #include "toml_document.h"
@@ -139,33 +140,6 @@ void ReadMetadata(const std::filesystem::path& path, const toml::node& node, cor
   }
 }
 
-// Table names in the order anipose gives cameras, with runs of digits
-// compared by value: cam_2 before cam_10.
-bool NaturalLess(std::string_view a, std::string_view b) {
-  std::size_t i = 0, j = 0;
-  const auto is_digit = [](char c) { return c >= '0' && c <= '9'; };
-  while (i < a.size() && j < b.size()) {
-    if (is_digit(a[i]) && is_digit(b[j])) {
-      std::size_t i_end = i, j_end = j;
-      while (i_end < a.size() && is_digit(a[i_end])) ++i_end;
-      while (j_end < b.size() && is_digit(b[j_end])) ++j_end;
-      std::string_view x = a.substr(i, i_end - i), y = b.substr(j, j_end - j);
-      while (x.size() > 1 && x[0] == '0') x.remove_prefix(1);
-      while (y.size() > 1 && y[0] == '0') y.remove_prefix(1);
-      if (x.size() != y.size()) return x.size() < y.size();
-      if (x != y) return x < y;
-      i = i_end;
-      j = j_end;
-    } else {
-      if (a[i] != b[j]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[j]);
-      ++i;
-      ++j;
-    }
-  }
-  if (a.size() - i != b.size() - j) return a.size() - i < b.size() - j;
-  return a < b;  // equal but for leading zeros: any fixed order
-}
-
 std::string CheckedRigProblem(const core::Rig& rig) {
   if (rig.cameras.empty()) return "a rig file needs at least one camera";
   try {
@@ -201,7 +175,7 @@ core::Rig ParseRigToml(std::string_view text, const std::filesystem::path& path)
   }
   if (camera_tables.empty()) throw core::FileError(path, "no camera tables (tables with a 'matrix' key)");
   std::stable_sort(camera_tables.begin(), camera_tables.end(),
-                   [](const auto& a, const auto& b) { return NaturalLess(a.first, b.first); });
+                   [](const auto& a, const auto& b) { return core::NaturalLess(a.first, b.first); });
 
   std::set<std::string> names;
   for (const auto& [table_name, table] : camera_tables) {

@@ -1,0 +1,14 @@
+# Rig calibration: intrinsics from boards, extrinsics from boards or a wand,
+# the floor from an L-frame, and the quality report.
+set(calib_sources
+  # the session folder
+  src/session_layout.cc
+)
+
+opticap_add_library(calib
+  SOURCES ${calib_sources}
+  PUBLIC_DEPS opticap::core
+  PRIVATE_DEPS opticap::io opticap::detect Ceres::ceres opencv_core opencv_calib3d
+)
+
+opticap_add_test(calib session_layout_test SOURCES src/session_layout_test.cc DEPS opticap::calib)
