@@ -2,6 +2,7 @@ opticap_add_library(core
   SOURCES
     src/body_template.cc
     src/calibration_board.cc
+    src/calibration_objects.cc
     src/camera.cc
     src/cmu41_template.cc
     src/error.cc
@@ -21,6 +22,7 @@ opticap_add_library(core
 
 opticap_add_test(core body_template_test SOURCES src/body_template_test.cc DEPS opticap::core)
 opticap_add_test(core calibration_board_test SOURCES src/calibration_board_test.cc DEPS opticap::core)
+opticap_add_test(core calibration_objects_test SOURCES src/calibration_objects_test.cc DEPS opticap::core)
 opticap_add_test(core camera_test SOURCES src/camera_test.cc DEPS opticap::core)
 opticap_add_test(core euler_test SOURCES src/euler_test.cc DEPS opticap::core)
 opticap_add_test(core forward_kinematics_test SOURCES src/forward_kinematics_test.cc DEPS opticap::core)
