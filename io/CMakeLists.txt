@@ -28,6 +28,7 @@ opticap_add_library(io
     src/bvh_up_axis.cc
     src/bvh_writer.cc
     src/board_file.cc
+    src/calibration_object_file.cc
     src/body_template_file.cc
     src/rig_file.cc
     src/toml_document.cc
@@ -113,4 +114,6 @@ opticap_add_test(io frame_recording_test SOURCES src/frame_recording_test.cc
 opticap_add_test(io observation_recording_test SOURCES src/observation_recording_test.cc
   DEPS opticap::io opticap_io_test_support)
 opticap_add_test(io observation_frames_test SOURCES src/observation_frames_test.cc
+  DEPS opticap::io opticap_io_test_support)
+opticap_add_test(io calibration_object_file_test SOURCES src/calibration_object_file_test.cc
   DEPS opticap::io opticap_io_test_support)

@@ -10,6 +10,7 @@
 #include "opticap/io/board_file.h"
 #include "opticap/io/c3d_trajectories.h"
 #include "opticap/io/c3d_writer.h"
+#include "opticap/io/calibration_object_file.h"
 #include "opticap/io/frame_recording.h"
 #include "opticap/io/image_file.h"
 #include "opticap/io/rig_file.h"
@@ -214,10 +215,16 @@ CaptureReport SynthesizeCalibrationCapture(const Scene& scene, const CaptureOpti
   wave.volume = scene.rig.volume;
   SeededRandom wand_random = SeededRandom(scene.seed).Fork(kWandStream);
   const core::MarkerTrajectories wand_truth = WaveWand(wand, wave, wand_random);
+  io::WriteWandFile(wand, options.out_dir / "wand.toml");
+  report.files.push_back("wand.toml");
   CaptureMarkers(scene, rig, wand_truth, kWandImagingStream, options, threads, options.out_dir / "wand", "wand", report);
   if (options.progress) options.progress(0.9);
 
   const LFrame lframe = MakeLFrame(calibration.lframe_marker_count);
+  // The L-frame lies at the world's origin, axes along the world's: its
+  // markers' places in the world are their places in its own frame.
+  io::WriteLFrameFile(core::CalibrationLFrame{lframe.marker_names, lframe.p_in_world}, options.out_dir / "lframe.toml");
+  report.files.push_back("lframe.toml");
   const core::MarkerTrajectories lframe_truth =
       StaticTrajectories(lframe, calibration.lframe_frame_count, rig.frame_rate_hz);
   CaptureMarkers(scene, rig, lframe_truth, kLFrameImagingStream, options, threads, options.out_dir / "lframe", "lframe",

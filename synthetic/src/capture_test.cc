@@ -11,11 +11,14 @@
 #include "opticap/io/c3d_reader.h"
 #include "opticap/io/c3d_trajectories.h"
 #include "opticap/io/c3d_writer.h"
+#include "opticap/io/calibration_object_file.h"
 #include "opticap/io/rig_file.h"
+#include "opticap/synthetic/lframe.h"
 #include "opticap/synthetic/procedural_motion.h"
 #include "opticap/synthetic/rig_generator.h"
 #include "opticap/synthetic/scene_file.h"
 #include "opticap/synthetic/subject_pose.h"
+#include "opticap/synthetic/wand.h"
 
 namespace opticap::synthetic {
 namespace {
@@ -176,6 +179,14 @@ TEST(SynthesizeCapture, CalibrationSceneUsesTheRigOfTheSubjectScenes) {
     EXPECT_TRUE(fs::exists(calibration / file)) << file;
   }
   EXPECT_EQ(io::ReadC3d(calibration / "wand/truth.c3d").data.frame_count, 2);
+  // The wand and the L-frame as a calibration reads them: the ones rendered.
+  const core::CalibrationWand wand = io::ReadWandFile(calibration / "wand.toml");
+  EXPECT_EQ(wand.positions_m, MakeWand3().positions_m);
+  EXPECT_EQ(wand.marker_names, MakeWand3().marker_names);
+  const core::CalibrationLFrame lframe = io::ReadLFrameFile(calibration / "lframe.toml");
+  EXPECT_EQ(lframe.marker_names, MakeLFrame(4).marker_names);
+  ASSERT_EQ(lframe.p_in_lframe.size(), 4u);
+  for (std::size_t m = 0; m < 4; ++m) EXPECT_EQ(lframe.p_in_lframe[m], MakeLFrame(4).p_in_world[m]) << m;
 }
 
 TEST(SynthesizeCapture, SceneFileReproducesTheCapture) {

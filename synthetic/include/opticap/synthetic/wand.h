@@ -7,20 +7,16 @@
 #include <string>
 #include <vector>
 
+#include "opticap/core/calibration_objects.h"
 #include "opticap/core/trajectories.h"
 #include "opticap/synthetic/capture_volume.h"
 #include "opticap/synthetic/seeded_random.h"
 
 namespace opticap::synthetic {
 
-struct Wand {
-  std::vector<std::string> marker_names;
-  // Each marker's centre along the wand's axis from the first marker,
-  // metres, increasing.
-  std::vector<double> positions_m;
-
-  double Length_m() const { return positions_m.empty() ? 0.0 : positions_m.back() - positions_m.front(); }
-};
+// The wand as a calibration describes it (markers, their places along the
+// rod, the tolerances for finding it in an image).
+using Wand = core::CalibrationWand;
 
 // Three markers at 0, 0.12 and 0.50 m ("wand1", "wand2", "wand3"): the two
 // gaps, 0.12 and 0.38 m, differ, so the middle marker tells the ends apart.
