@@ -39,6 +39,35 @@ std::string TablePrefix(std::string_view table_name) {
   return prefix;
 }
 
+// [cam_N.calibration]: what the calibration that wrote the file measured.
+core::CameraCalibrationQuality ReadCalibrationQuality(const std::filesystem::path& path, const std::string& table_name,
+                                                      const toml::table& table) {
+  const TomlTableReader reader(path, TablePrefix(table_name + ".calibration"), table);
+  reader.RejectUnknownKeys(
+      {"image_rms_px", "world_rms_mm", "observations", "coverage", "position_sigma_mm", "orientation_sigma_deg"});
+  core::CameraCalibrationQuality quality;
+  const auto non_negative = [&reader](std::string_view key) {
+    const double value = reader.Number(key, reader.Require(key));
+    if (value < 0.0) reader.Fail(key, "must not be negative");
+    return value;
+  };
+  quality.image_rms_px = non_negative("image_rms_px");
+  quality.world_rms_mm = non_negative("world_rms_mm");
+  quality.observations = reader.WholeNumber("observations", reader.Require("observations"));
+  if (quality.observations < 0) reader.Fail("observations", "must not be negative");
+  quality.coverage = non_negative("coverage");
+  if (quality.coverage > 1.0) reader.Fail("coverage", "must be at most 1");
+  for (const auto& [key, sigma] : {std::pair{"position_sigma_mm", &quality.position_sigma_mm},
+                                   std::pair{"orientation_sigma_deg", &quality.orientation_sigma_deg}}) {
+    const std::vector<double> values = reader.Numbers(key, reader.Require(key), {3});
+    for (int i = 0; i < 3; ++i) {
+      if (values[static_cast<std::size_t>(i)] < 0.0) reader.Fail(key, "must not be negative");
+      (*sigma)[i] = values[static_cast<std::size_t>(i)];
+    }
+  }
+  return quality;
+}
+
 core::Camera ReadCamera(const std::filesystem::path& path, const std::string& table_name, const toml::table& table) {
   const TomlTableReader reader(path, TablePrefix(table_name), table);
   core::Camera camera;
@@ -113,6 +142,10 @@ core::Camera ReadCamera(const std::filesystem::path& path, const std::string& ta
   }
   if (const toml::node* offset = reader.Find("time_offset_s")) {
     camera.time_offset_s = reader.Number("time_offset_s", *offset);
+  }
+  if (const toml::node* calibration = reader.Find("calibration")) {
+    if (!calibration->is_table()) reader.Fail("calibration", "expected a table, found " + TomlTypeName(*calibration));
+    camera.calibration = ReadCalibrationQuality(path, table_name, *calibration->as_table());
   }
   return camera;
 }
@@ -225,6 +258,17 @@ std::string FormatRigToml(const core::Rig& rig) {
     out << "model = \"" << (rational ? "opencv8" : "opencv5") << "\"\n";
     out << "quaternion_wxyz = " << FormatTomlFloats({q.w(), q.x(), q.y(), q.z()}) << "\n";
     out << "time_offset_s = " << FormatTomlFloat(camera.time_offset_s) << "\n";
+    if (const std::optional<core::CameraCalibrationQuality>& quality = camera.calibration) {
+      const Eigen::Vector3d& p = quality->position_sigma_mm;
+      const Eigen::Vector3d& o = quality->orientation_sigma_deg;
+      out << "\n[cam_" << i << ".calibration]  # opticap: what the calibration measured\n";
+      out << "image_rms_px = " << FormatTomlFloat(quality->image_rms_px) << "\n";
+      out << "world_rms_mm = " << FormatTomlFloat(quality->world_rms_mm) << "\n";
+      out << "observations = " << quality->observations << "\n";
+      out << "coverage = " << FormatTomlFloat(quality->coverage) << "\n";
+      out << "position_sigma_mm = " << FormatTomlFloats({p.x(), p.y(), p.z()}) << "\n";
+      out << "orientation_sigma_deg = " << FormatTomlFloats({o.x(), o.y(), o.z()}) << "\n";
+    }
   }
   out << "\n[metadata]\n";
   out << "format = \"" << kRigFormatName << "\"\n";

@@ -54,6 +54,17 @@ core::Rig HandMadeRig() {
     camera.time_offset_s = draw(-5e-4, 5e-4);
     rig.cameras.push_back(camera);
   }
+  // What a calibration measured, on some cameras only.
+  for (int i : {0, 4, 7}) {
+    core::CameraCalibrationQuality quality;
+    quality.image_rms_px = draw(0.05, 0.3);
+    quality.world_rms_mm = draw(0.1, 0.5);
+    quality.observations = 10000 + i;
+    quality.coverage = draw(0.5, 1.0);
+    quality.position_sigma_mm = {draw(0.01, 0.2), draw(0.01, 0.2), draw(0.01, 0.2)};
+    quality.orientation_sigma_deg = {draw(1e-4, 1e-2), draw(1e-4, 1e-2), draw(1e-4, 1e-2)};
+    rig.cameras[static_cast<std::size_t>(i)].calibration = quality;
+  }
   // The corners of what a file must carry: the rational model, skew, odd
   // names, the identity, tiny and half-turn rotations, extreme magnitudes.
   core::Camera& rational = rig.cameras[1];
@@ -104,6 +115,21 @@ bool SameBits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == st
       if (!SameBits(x.cam_from_world.translation[j], y.cam_from_world.translation[j])) return failure("translation");
     }
     if (!SameBits(x.time_offset_s, y.time_offset_s)) return failure("time offset");
+    if (x.calibration.has_value() != y.calibration.has_value()) return failure("calibration quality present");
+    if (x.calibration) {
+      const core::CameraCalibrationQuality& a = *x.calibration;
+      const core::CameraCalibrationQuality& b = *y.calibration;
+      if (!SameBits(a.image_rms_px, b.image_rms_px) || !SameBits(a.world_rms_mm, b.world_rms_mm) ||
+          a.observations != b.observations || !SameBits(a.coverage, b.coverage)) {
+        return failure("calibration quality");
+      }
+      for (int j = 0; j < 3; ++j) {
+        if (!SameBits(a.position_sigma_mm[j], b.position_sigma_mm[j]) ||
+            !SameBits(a.orientation_sigma_deg[j], b.orientation_sigma_deg[j])) {
+          return failure("calibration sigma");
+        }
+      }
+    }
   }
   return ::testing::AssertionSuccess();
 }
@@ -264,6 +290,29 @@ TEST_F(RigFileTest, UnknownKeysAndTablesAreIgnored) {
   const core::Rig rig = ParseRigToml(text, "extra.toml");
   ASSERT_EQ(rig.cameras.size(), 1u);
   EXPECT_EQ(rig.cameras[0].name, "A");
+}
+
+TEST_F(RigFileTest, BadCalibrationQualityNamesItsKey) {
+  const std::string quality = "\n[cam_0.calibration]\nimage_rms_px = 0.1\nworld_rms_mm = 0.2\nobservations = 100\n"
+                              "coverage = 0.8\nposition_sigma_mm = [0.1, 0.1, 0.1]\n"
+                              "orientation_sigma_deg = [0.001, 0.001, 0.001]\n";
+  const fs::path path = folder_ / "good.toml";
+  testing::WriteFileText(path, kGoodCamera + quality);
+  const core::Rig rig = ReadRigFile(path);
+  ASSERT_TRUE(rig.cameras[0].calibration.has_value());
+  EXPECT_EQ(rig.cameras[0].calibration->observations, 100);
+  const auto with = [&](const std::string& from, const std::string& to) {
+    std::string text = quality;
+    text.replace(text.find(from), from.size(), to);
+    return kGoodCamera + text;
+  };
+  ExpectRejected(with("coverage = 0.8", "coverage = 1.5"), "[cam_0.calibration] coverage: must be at most 1");
+  ExpectRejected(with("image_rms_px = 0.1", "image_rms_px = -0.1"), "[cam_0.calibration] image_rms_px: must not be");
+  ExpectRejected(with("observations = 100", ""), "[cam_0.calibration] observations: missing");
+  ExpectRejected(with("position_sigma_mm = [0.1, 0.1, 0.1]", "position_sigma_mm = [0.1, 0.1]"),
+                 "[cam_0.calibration] position_sigma_mm: expected 3 values");
+  ExpectRejected(with("coverage = 0.8", "coverage = 0.8\ncoverag = 1"), "[cam_0.calibration] coverag");
+  ExpectRejected(std::string(kGoodCamera) + "calibration = 3\n", "[cam_0] calibration: expected a table");
 }
 
 TEST_F(RigFileTest, EveryBadInputIsAFileErrorNamingTheTableAndKey) {

@@ -4,6 +4,7 @@
 // pixel (0,0) is the centre of the top-left pixel. See docs/conventions.md.
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -53,6 +54,23 @@ struct Distortion {
   Eigen::Vector2d Remove(const Eigen::Vector2d& distorted) const;
 };
 
+// What a calibration measured of a camera: opticap writes it to the rig file
+// (docs/formats.md, "Rig file") and reads it back; absent for a rig that no
+// calibration of opticap's made.
+struct CameraCalibrationQuality {
+  double image_rms_px = 0.0;      // RMS reprojection error of the image points used
+  double world_rms_mm = 0.0;      // RMS distance of those points' rays from their 3D points
+  std::int64_t observations = 0;  // image points used
+  // Share of the image that the calibration's points covered, 0..1: the
+  // cells of a 10 x 8 grid over the image holding at least one point.
+  double coverage = 0.0;
+  // 1 sigma of the camera centre along the world's x, y and z (mm), and of
+  // its orientation about those axes (degrees), from the solution's
+  // covariance.
+  Eigen::Vector3d position_sigma_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d orientation_sigma_deg = Eigen::Vector3d::Zero();
+};
+
 struct Camera {
   CameraId id;
   std::string name;
@@ -64,6 +82,7 @@ struct Camera {
   // the rig's clock. 0 for a synchronised rig; a few hundred microseconds
   // for cameras that are not hardware-triggered together.
   double time_offset_s = 0.0;
+  std::optional<CameraCalibrationQuality> calibration;
 
   Eigen::Vector3d CentreInWorld() const;
 
