@@ -6,6 +6,7 @@
 #include "capture_files.h"
 #include "marker_sequence.h"
 #include "opticap/core/error.h"
+#include "opticap/core/parallel_for.h"
 #include "opticap/io/atomic_file.h"
 #include "opticap/io/board_file.h"
 #include "opticap/io/c3d_trajectories.h"
@@ -20,7 +21,6 @@
 #include "opticap/synthetic/scene_file.h"
 #include "opticap/synthetic/seeded_random.h"
 #include "opticap/synthetic/wand.h"
-#include "parallel_for.h"
 #include "recording_output.h"
 
 namespace opticap::synthetic::internal {
@@ -76,7 +76,7 @@ void CaptureBoardViews(const Scene& scene, const core::Rig& rig, const CaptureOp
     }
     poses.Stream() << pose_line << '\n';
 
-    ParallelFor(camera_count, threads, [&](int c) {
+    core::ParallelFor(camera_count, threads, [&](int c) {
       const core::Camera& camera = rig.cameras[static_cast<std::size_t>(c)];
       CameraView& result = results[static_cast<std::size_t>(c)];
       result = CameraView{};

@@ -9,6 +9,7 @@
 #include "marker_sequence.h"
 #include "opticap/core/error.h"
 #include "opticap/core/forward_kinematics.h"
+#include "opticap/core/parallel_for.h"
 #include "opticap/io/atomic_file.h"
 #include "opticap/io/bvh_reader.h"
 #include "opticap/io/bvh_writer.h"
@@ -19,7 +20,6 @@
 #include "opticap/synthetic/bvh_motion_binding.h"
 #include "opticap/synthetic/scene_file.h"
 #include "opticap/synthetic/subject_pose.h"
-#include "parallel_for.h"
 
 namespace opticap::synthetic {
 namespace {
@@ -218,7 +218,7 @@ CaptureReport SynthesizeCapture(const Scene& scene_in, const CaptureOptions& opt
   }
   scene.Check();
   fs::create_directories(options.out_dir);
-  const int threads = internal::ThreadCount(options.threads);
+  const int threads = core::ThreadCount(options.threads);
 
   if (scene.kind == SceneKind::kCalibration) {
     return internal::SynthesizeCalibrationCapture(scene, options, threads);

@@ -8,11 +8,11 @@
 #include "capture_files.h"
 #include "opticap/core/error.h"
 #include "opticap/core/image.h"
+#include "opticap/core/parallel_for.h"
 #include "opticap/io/atomic_file.h"
 #include "opticap/io/frame_recording.h"
 #include "opticap/io/image_file.h"
 #include "opticap/synthetic/seeded_random.h"
-#include "parallel_for.h"
 #include "recording_output.h"
 
 namespace opticap::synthetic::internal {
@@ -226,7 +226,7 @@ SequenceReport RenderMarkerSequence(const core::Rig& rig, const MarkerSequence& 
   std::vector<CameraFrameResult> results(static_cast<std::size_t>(camera_count));
   for (int frame = 0; frame < sequence.frame_count; ++frame) {
     renderer.SampleFrame(frame);
-    ParallelFor(camera_count, threads, [&](int c) {
+    core::ParallelFor(camera_count, threads, [&](int c) {
       CameraFrameResult& result = results[static_cast<std::size_t>(c)];
       renderer.RenderCamera(c, frame, result);
       if (frames == FrameOutput::kPngImages && !result.dropped) {

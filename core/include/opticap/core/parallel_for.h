@@ -1,6 +1,6 @@
 #pragma once
-// Runs body(i) for i in [0, count) on up to `threads` threads (internal to
-// synthetic). Each index runs once; which thread runs it does not matter to
+// Runs body(i) for i in [0, count) on up to `threads` threads. Each index
+// runs once; which thread runs it does not matter to
 // the callers, whose results depend on i only. The first exception thrown by
 // a body is rethrown once all threads have stopped.
 
@@ -11,8 +11,9 @@
 #include <thread>
 #include <vector>
 
-namespace opticap::synthetic::internal {
+namespace opticap::core {
 
+// `requested`, or one per core when it is 0 or less.
 inline int ThreadCount(int requested) {
   if (requested > 0) return requested;
   return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
@@ -46,4 +47,4 @@ void ParallelFor(int count, int threads, const Body& body) {
   if (failure) std::rethrow_exception(failure);
 }
 
-}  // namespace opticap::synthetic::internal
+}  // namespace opticap::core
