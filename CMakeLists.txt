@@ -49,6 +49,8 @@ find_package(nlohmann_json 3 REQUIRED)
 # loading at each start of `opticap`.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(PNG REQUIRED)
+# JPEG reading (io::ReadImageFile): calibration photographs are JPEGs.
+find_package(JPEG REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(glm REQUIRED)
 find_package(apriltag REQUIRED)

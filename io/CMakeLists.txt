@@ -41,8 +41,12 @@ opticap_add_library(io
     src/observation_recording.cc
     src/observation_frames.cc
   PUBLIC_DEPS opticap::core
-  PRIVATE_DEPS tomlplusplus::tomlplusplus opencv_core PNG::PNG
+  PRIVATE_DEPS tomlplusplus::tomlplusplus opencv_core PNG::PNG JPEG::JPEG
 )
+
+# jpeglib.h defines macros with common names (LOCAL, GLOBAL, EXTERN, FAR,
+# TRUE) that must not reach the other sources of a unity batch.
+set_source_files_properties(src/image_file.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # The tests share io_test_support (fresh folders, file text, C3D parameter
 # builders, sample comparisons); the reader's tests also c3d_test_file_builder.
@@ -104,7 +108,7 @@ opticap_add_test(io rig_file_test SOURCES src/rig_file_test.cc
   DEPS opticap::io opticap_io_test_support opencv_core)
 opticap_add_test(io rodrigues_test SOURCES src/rodrigues_test.cc DEPS opticap::io opencv_core opencv_calib3d)
 opticap_add_test(io image_file_test SOURCES src/image_file_test.cc
-  DEPS opticap::io opticap_io_test_support opencv_core opencv_imgcodecs ZLIB::ZLIB)
+  DEPS opticap::io opticap_io_test_support opencv_core opencv_imgcodecs ZLIB::ZLIB JPEG::JPEG)
 opticap_add_test(io frame_payload_codec_test SOURCES src/frame_payload_codec_test.cc
   DEPS opticap::io opticap_io_test_support)
 opticap_add_test(io record_file_test SOURCES src/record_file_test.cc

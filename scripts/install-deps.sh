@@ -7,7 +7,7 @@ packages=(
   cmake make ninja-build pkg-config g++ clang libclang-rt-14-dev lld
   libgtest-dev libgmock-dev libbenchmark-dev
   libeigen3-dev libceres-dev libopencv-dev libapriltag-dev libglm-dev
-  libaravis-dev libusb-1.0-0-dev libpng-dev
+  libaravis-dev libusb-1.0-0-dev libpng-dev libjpeg-dev
   nlohmann-json3-dev libtomlplusplus-dev
 )
 

@@ -76,4 +76,7 @@ block()
   opticap_add_fuzzer(body_template_file_fuzz SEED_DIR body_template_corpus DICT body_template.dict)
   opticap_add_fuzzer(frame_recording_fuzz SEED_DIR frame_recording_corpus)
   opticap_add_fuzzer(observation_recording_fuzz SEED_DIR observation_recording_corpus)
+  # PNG, PGM and JPEG (grey, colour, progressive) through ReadImageFile and
+  # ReadGreyImageFile.
+  opticap_add_fuzzer(image_file_fuzz SEED_DIR image_corpus)
 endblock()

@@ -1,6 +1,11 @@
 #include "opticap/io/image_file.h"
 
 #include <png.h>
+// jpeglib.h needs size_t and FILE declared first.
+#include <cstddef>
+#include <cstdio>
+#include <jerror.h>
+#include <jpeglib.h>
 
 #include <bit>
 #include <csetjmp>
@@ -30,12 +35,22 @@ constexpr std::uint8_t kPngEnd[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xAE, 0x42
 
 const char* const kColourProblem = "is a colour image; opticap reads monochrome";
 
+// Whether a colour image is refused (ReadImageFile) or turned grey
+// (ReadGreyImageFile).
+enum class ColourImages { kReject, kToGrey };
+
 struct Header {
   std::int64_t width = 0;
   std::int64_t height = 0;
-  int bytes_per_pixel = 1;
-  int png_bit_depth = 8;  // 1, 2, 4, 8 or 16 (PNG only)
+  int bytes_per_pixel = 1;  // of the image read (1 or 2)
+  int png_bit_depth = 8;    // 1, 2, 4, 8 or 16 (PNG only)
+  int png_colour_type = 0;  // PNG only
 };
+
+// BT.601 luminance of gamma-encoded R, G, B, rounded to the nearest level.
+std::uint32_t Luminance(std::uint32_t r, std::uint32_t g, std::uint32_t b) {
+  return (299 * r + 587 * g + 114 * b + 500) / 1000;
+}
 
 // Where the pixels of a PGM file start, and how they are stored.
 struct PgmLayout {
@@ -63,7 +78,7 @@ core::Image BlankImage(const Header& header) {
                      header.bytes_per_pixel == 2 ? core::PixelFormat::kMono16 : core::PixelFormat::kMono8);
 }
 
-Header CheckPng(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
+Header CheckPng(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes, ColourImages colour) {
   // Signature, IHDR chunk (length 13, type, 13 bytes of data, CRC), IEND.
   if (bytes.size() < 8 + 25 + 12) throw core::FileError(path, "truncated PNG file");
   if (BigEndian32(&bytes[8]) != 13 || std::memcmp(&bytes[12], "IHDR", 4) != 0) {
@@ -74,21 +89,32 @@ Header CheckPng(const std::filesystem::path& path, const std::vector<std::uint8_
   header.height = BigEndian32(&bytes[20]);
   const int bit_depth = bytes[24];
   const int colour_type = bytes[25];
+  int channels = 1;  // as stored
   switch (colour_type) {
     case 0: break;  // grey
-    case 4: throw core::FileError(path, "is a grey image with an alpha channel; opticap reads monochrome");
+    case 4:
+      if (colour == ColourImages::kReject) {
+        throw core::FileError(path, "is a grey image with an alpha channel; opticap reads monochrome");
+      }
+      channels = 2;
+      break;
     case 2:
     case 3:
-    case 6: throw core::FileError(path, kColourProblem);
+    case 6:
+      if (colour == ColourImages::kReject) throw core::FileError(path, kColourProblem);
+      channels = colour_type == 2 ? 3 : colour_type == 3 ? 1 : 4;
+      break;
     default: throw core::FileError(path, "PNG colour type " + std::to_string(colour_type) + " is not valid");
   }
   if (bit_depth != 1 && bit_depth != 2 && bit_depth != 4 && bit_depth != 8 && bit_depth != 16) {
     throw core::FileError(path, "PNG bit depth " + std::to_string(bit_depth) + " is not valid");
   }
+  if (colour_type == 3 && bit_depth == 16) throw core::FileError(path, "PNG palette image of 16 bits is not valid");
   header.png_bit_depth = bit_depth;
+  header.png_colour_type = colour_type;
   header.bytes_per_pixel = bit_depth == 16 ? 2 : 1;
   CheckSides(path, header);
-  const std::int64_t raw_bytes = header.width * header.height * header.bytes_per_pixel;
+  const std::int64_t raw_bytes = header.width * header.height * header.bytes_per_pixel * channels;
   if (raw_bytes > kMaxDeflateRatio * static_cast<std::int64_t>(bytes.size()) + 65536) {
     throw core::FileError(path, "truncated PNG file (too small for " + std::to_string(header.width) + " x " +
                                     std::to_string(header.height) + " pixels)");
@@ -133,6 +159,9 @@ struct PngDecoding {
   std::size_t at = 0;
   png_infop info = nullptr;
   Header header;                 // as CheckPng read it from IHDR
+  // Samples per pixel after libpng's transformations: 1 (grey) or, for a
+  // colour image turned grey afterwards, 3 (R, G, B).
+  int channels = 1;
   png_bytep* rows = nullptr;     // header.height rows of the image, top first
 };
 
@@ -154,16 +183,24 @@ void DecodePngSteps(png_structp png, void* context) {
   png_get_IHDR(png, decoding.info, &width, &height, &bit_depth, &colour_type, nullptr, nullptr, nullptr);
   const Header& header = decoding.header;
   if (width != header.width || height != header.height || bit_depth != header.png_bit_depth ||
-      colour_type != PNG_COLOR_TYPE_GRAY) {
+      colour_type != header.png_colour_type) {
     png_error(png, "header differs from the IHDR chunk");
   }
   // 1-, 2- and 4-bit grey becomes 8-bit with the bits repeated (1 -> 255 for
-  // 1-bit), as other readers do; a tRNS chunk is ignored (no alpha).
-  if (bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+  // 1-bit), as other readers do; a tRNS chunk is ignored (no alpha). A
+  // palette becomes R, G, B; alpha channels are dropped.
+  if (colour_type == PNG_COLOR_TYPE_PALETTE) {
+    png_set_palette_to_rgb(png);
+  } else if (bit_depth < 8) {
+    png_set_expand_gray_1_2_4_to_8(png);
+  }
+  png_set_strip_alpha(png);
   if (bit_depth == 16 && std::endian::native == std::endian::little) png_set_swap(png);
   png_set_interlace_handling(png);
   png_read_update_info(png, decoding.info);
-  const std::size_t row_bytes = static_cast<std::size_t>(width) * static_cast<std::size_t>(header.bytes_per_pixel);
+  if (png_get_channels(png, decoding.info) != decoding.channels) png_error(png, "unexpected samples per pixel");
+  const std::size_t row_bytes = static_cast<std::size_t>(width) * static_cast<std::size_t>(header.bytes_per_pixel) *
+                                static_cast<std::size_t>(decoding.channels);
   if (png_get_rowbytes(png, decoding.info) != row_bytes) png_error(png, "unexpected row length");
   png_read_image(png, decoding.rows);
   png_read_end(png, nullptr);
@@ -239,10 +276,17 @@ class PngState {
 
 core::Image DecodePng(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes, const Header& header) {
   core::Image image = BlankImage(header);
-  const std::size_t row_bytes =
-      static_cast<std::size_t>(header.width) * static_cast<std::size_t>(header.bytes_per_pixel);
+  // Grey files decode straight into the image; colour ones into R, G, B
+  // rows that become grey afterwards.
+  const bool colour = header.png_colour_type != PNG_COLOR_TYPE_GRAY && header.png_colour_type != PNG_COLOR_TYPE_GA;
+  const int channels = colour ? 3 : 1;
+  std::vector<std::uint8_t> samples;
+  if (colour) samples.resize(image.Bytes().size() * 3);
+  std::uint8_t* const decoded = colour ? samples.data() : image.Bytes().data();
+  const std::size_t row_bytes = static_cast<std::size_t>(header.width) *
+                                static_cast<std::size_t>(header.bytes_per_pixel) * static_cast<std::size_t>(channels);
   std::vector<png_bytep> rows(static_cast<std::size_t>(header.height));
-  for (std::size_t y = 0; y < rows.size(); ++y) rows[y] = image.Bytes().data() + y * row_bytes;
+  for (std::size_t y = 0; y < rows.size(); ++y) rows[y] = decoded + y * row_bytes;
 
   PngFailure failure;
   const PngState state(PngState::Direction::kRead, failure);
@@ -252,9 +296,196 @@ core::Image DecodePng(const std::filesystem::path& path, const std::vector<std::
   decoding.size = bytes.size();
   decoding.info = state.Info();
   decoding.header = header;
+  decoding.channels = channels;
   decoding.rows = rows.data();
   if (!RunPngSteps(state.Png(), DecodePngSteps, &decoding)) {
     throw core::FileError(path, std::string("corrupt or truncated image data (") + failure.message + ")");
+  }
+  if (colour) {
+    if (image.Format() == core::PixelFormat::kMono16) {
+      const auto* rgb = reinterpret_cast<const std::uint16_t*>(samples.data());
+      for (int y = 0; y < image.Height(); ++y) {
+        for (std::uint16_t& grey : image.Row16(y)) {
+          grey = static_cast<std::uint16_t>(Luminance(rgb[0], rgb[1], rgb[2]));
+          rgb += 3;
+        }
+      }
+    } else {
+      const std::uint8_t* rgb = samples.data();
+      for (std::uint8_t& grey : image.Bytes()) {
+        grey = static_cast<std::uint8_t>(Luminance(rgb[0], rgb[1], rgb[2]));
+        rgb += 3;
+      }
+    }
+  }
+  return image;
+}
+
+// ---- libjpeg ---------------------------------------------------------------
+// libjpeg's default error handler prints and calls exit(). OnJpegError
+// instead keeps the message and jumps back to the setjmp in RunJpegSteps,
+// which returns false; as for libpng, only libjpeg's frames and the plain
+// *JpegSteps functions lie between the two. Warnings about the data (a
+// premature end, a damaged segment: libjpeg would go on and fill in grey)
+// jump back as well, so that a damaged file is an error rather than an
+// image with a grey part. After a jump the decoder is only destroyed.
+
+constexpr std::uint8_t kJpegSignature[3] = {0xFF, 0xD8, 0xFF};
+// A progressive JPEG may hold any number of scans, each a pass over the
+// coefficients; real encoders write about ten. More is a hostile file.
+constexpr int kMaxJpegScans = 100;
+// Every 8 x 8 block costs at least one bit of entropy-coded data, so a JPEG
+// with more pixels than this per byte of file is lying about its size.
+constexpr std::int64_t kMaxJpegPixelsPerByte = 1024;
+
+struct JpegFailure {
+  jpeg_error_mgr manager;  // first: libjpeg's err pointer points here
+  std::jmp_buf jump;
+  char message[JMSG_LENGTH_MAX + 40] = "";
+};
+
+[[noreturn]] void OnJpegError(j_common_ptr decoder) {
+  auto* failure = reinterpret_cast<JpegFailure*>(decoder->err);
+  (*decoder->err->format_message)(decoder, failure->message);
+  std::longjmp(failure->jump, 1);
+}
+
+// Level -1: a warning about corrupt data, which ends the decoding; levels
+// 0 and above: trace messages, ignored.
+// (An unknown JFIF version, which does not change the pixels, is no
+// reason to stop.)
+void OnJpegMessage(j_common_ptr decoder, int level) {
+  if (level < 0 && decoder->err->msg_code != JWRN_JFIF_MAJOR) OnJpegError(decoder);
+}
+
+void OnJpegProgress(j_common_ptr decoder) {
+  if (!decoder->is_decompressor) return;
+  if (reinterpret_cast<j_decompress_ptr>(decoder)->input_scan_number > kMaxJpegScans) {
+    auto* failure = reinterpret_cast<JpegFailure*>(decoder->err);
+    std::snprintf(failure->message, sizeof failure->message, "more than %d progressive scans", kMaxJpegScans);
+    std::longjmp(failure->jump, 1);
+  }
+}
+
+// What the *JpegSteps functions read from and write to.
+struct JpegDecoding {
+  const std::uint8_t* bytes = nullptr;  // the whole file
+  std::size_t size = 0;
+  jpeg_progress_mgr progress{};
+  // From the header.
+  std::int64_t width = 0;
+  std::int64_t height = 0;
+  J_COLOR_SPACE colour_space = JCS_UNKNOWN;
+  // For the pixels: the colour space asked of libjpeg (grey or RGB), the
+  // image's pixels (width * height bytes) and, for RGB, one row of samples.
+  J_COLOR_SPACE output_space = JCS_GRAYSCALE;
+  std::uint8_t* pixels = nullptr;
+  std::uint8_t* rgb_row = nullptr;
+};
+
+void ReadJpegHeaderSteps(j_decompress_ptr decoder, JpegDecoding& decoding) {
+  jpeg_create_decompress(decoder);
+  decoding.progress.progress_monitor = OnJpegProgress;
+  decoder->progress = &decoding.progress;
+  jpeg_mem_src(decoder, decoding.bytes, static_cast<unsigned long>(decoding.size));
+  jpeg_read_header(decoder, TRUE);
+  decoding.width = decoder->image_width;
+  decoding.height = decoder->image_height;
+  decoding.colour_space = decoder->jpeg_color_space;
+}
+
+void DecodeJpegSteps(j_decompress_ptr decoder, JpegDecoding& decoding) {
+  decoder->out_color_space = decoding.output_space;
+  jpeg_start_decompress(decoder);
+  const int channels = decoding.output_space == JCS_RGB ? 3 : 1;
+  if (decoder->output_width != decoding.width || decoder->output_height != decoding.height ||
+      decoder->output_components != channels) {
+    std::snprintf(reinterpret_cast<JpegFailure*>(decoder->err)->message, JMSG_LENGTH_MAX,
+                  "decoder output differs from the header");
+    std::longjmp(reinterpret_cast<JpegFailure*>(decoder->err)->jump, 1);
+  }
+  const std::size_t width = static_cast<std::size_t>(decoding.width);
+  while (decoder->output_scanline < decoder->output_height) {
+    std::uint8_t* const grey = decoding.pixels + static_cast<std::size_t>(decoder->output_scanline) * width;
+    JSAMPROW row = channels == 1 ? grey : decoding.rgb_row;
+    if (jpeg_read_scanlines(decoder, &row, 1) != 1) {
+      std::snprintf(reinterpret_cast<JpegFailure*>(decoder->err)->message, JMSG_LENGTH_MAX, "no scanline decoded");
+      std::longjmp(reinterpret_cast<JpegFailure*>(decoder->err)->jump, 1);
+    }
+    if (channels == 3) {
+      for (std::size_t x = 0; x < width; ++x) {
+        const std::uint8_t* rgb = decoding.rgb_row + 3 * x;
+        grey[x] = static_cast<std::uint8_t>(Luminance(rgb[0], rgb[1], rgb[2]));
+      }
+    }
+  }
+  jpeg_finish_decompress(decoder);
+}
+
+bool RunJpegSteps(JpegFailure& failure, j_decompress_ptr decoder, void (*steps)(j_decompress_ptr, JpegDecoding&),
+                  JpegDecoding& decoding) {
+  if (setjmp(failure.jump)) return false;
+  steps(decoder, decoding);
+  return true;
+}
+
+// Owns libjpeg's decoder, its error manager pointed at `failure`.
+class JpegState {
+ public:
+  explicit JpegState(JpegFailure& failure) {
+    decoder_.err = jpeg_std_error(&failure.manager);
+    failure.manager.error_exit = OnJpegError;
+    failure.manager.emit_message = OnJpegMessage;
+  }
+  ~JpegState() { jpeg_destroy_decompress(&decoder_); }  // nothing to do before jpeg_create_decompress
+  JpegState(const JpegState&) = delete;
+  JpegState& operator=(const JpegState&) = delete;
+
+  j_decompress_ptr Decoder() { return &decoder_; }
+
+ private:
+  jpeg_decompress_struct decoder_{};
+};
+
+core::Image DecodeJpeg(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes,
+                       ColourImages colour) {
+  JpegFailure failure;
+  JpegState state(failure);
+  JpegDecoding decoding;
+  decoding.bytes = bytes.data();
+  decoding.size = bytes.size();
+  if (!RunJpegSteps(failure, state.Decoder(), ReadJpegHeaderSteps, decoding)) {
+    throw core::FileError(path, std::string("corrupt or truncated JPEG file (") + failure.message + ")");
+  }
+  switch (decoding.colour_space) {
+    case JCS_GRAYSCALE: decoding.output_space = JCS_GRAYSCALE; break;
+    case JCS_YCbCr:  // the Y channel is the luminance
+      if (colour == ColourImages::kReject) throw core::FileError(path, kColourProblem);
+      decoding.output_space = JCS_GRAYSCALE;
+      break;
+    case JCS_RGB:
+      if (colour == ColourImages::kReject) throw core::FileError(path, kColourProblem);
+      decoding.output_space = JCS_RGB;
+      break;
+    default:
+      if (colour == ColourImages::kReject) throw core::FileError(path, kColourProblem);
+      throw core::FileError(path, "is a CMYK JPEG, which opticap does not convert to grey");
+  }
+  Header header;
+  header.width = decoding.width;
+  header.height = decoding.height;
+  CheckSides(path, header);
+  if (header.width * header.height > kMaxJpegPixelsPerByte * static_cast<std::int64_t>(bytes.size()) + 65536) {
+    throw core::FileError(path, "truncated JPEG file (too small for " + std::to_string(header.width) + " x " +
+                                    std::to_string(header.height) + " pixels)");
+  }
+  core::Image image = BlankImage(header);
+  std::vector<std::uint8_t> rgb_row;
+  if (decoding.output_space == JCS_RGB) rgb_row.resize(static_cast<std::size_t>(header.width) * 3);
+  decoding.pixels = image.Bytes().data();
+  decoding.rgb_row = rgb_row.data();
+  if (!RunJpegSteps(failure, state.Decoder(), DecodeJpegSteps, decoding)) {
+    throw core::FileError(path, std::string("corrupt or truncated JPEG file (") + failure.message + ")");
   }
   return image;
 }
@@ -365,21 +596,29 @@ std::vector<std::uint8_t> ReadBytes(const std::filesystem::path& path) {
   return bytes;
 }
 
-}  // namespace
-
-core::Image ReadImageFile(const std::filesystem::path& path) {
+core::Image ReadImage(const std::filesystem::path& path, ColourImages colour) {
   const std::vector<std::uint8_t> bytes = ReadBytes(path);
   if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPngSignature, 8) == 0) {
-    return DecodePng(path, bytes, CheckPng(path, bytes));
+    return DecodePng(path, bytes, CheckPng(path, bytes, colour));
   }
+  if (bytes.size() >= 3 && std::memcmp(bytes.data(), kJpegSignature, 3) == 0) return DecodeJpeg(path, bytes, colour);
   if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '2')) {
     return DecodePgm(path, bytes, CheckPgm(path, bytes));
   }
   if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '6' || bytes[1] == '3')) {
+    if (colour == ColourImages::kToGrey) {
+      throw core::FileError(path, "is a colour PPM file, which opticap does not convert to grey");
+    }
     throw core::FileError(path, kColourProblem);
   }
-  throw core::FileError(path, "is not a PNG or PGM image");
+  throw core::FileError(path, "is not a PNG, PGM or JPEG image");
 }
+
+}  // namespace
+
+core::Image ReadImageFile(const std::filesystem::path& path) { return ReadImage(path, ColourImages::kReject); }
+
+core::Image ReadGreyImageFile(const std::filesystem::path& path) { return ReadImage(path, ColourImages::kToGrey); }
 
 void WritePng(const core::Image& image, const std::filesystem::path& path, int compression_level) {
   if (image.Empty()) throw core::FileError(path, "cannot write an empty image");

@@ -7,6 +7,10 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+// jpeglib.h needs size_t and FILE declared first.
+#include <cstddef>
+#include <cstdio>
+#include <jpeglib.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <zlib.h>
@@ -77,6 +81,55 @@ std::vector<std::uint8_t> HandMadePng(int width, int height, int bit_depth, bool
   AppendChunk(png, "IEND", {});
   return png;
 }
+
+// A JPEG of `components` samples per pixel (1 grey, 3 R G B, 4 CMYK) encoded
+// by libjpeg: stored as YCbCr (colour) unless `keep_rgb`, progressive or
+// baseline.
+std::vector<std::uint8_t> EncodeJpeg(int width, int height, int components, const std::vector<std::uint8_t>& samples,
+                                     int quality, bool progressive = false, bool keep_rgb = false) {
+  jpeg_compress_struct encoder{};
+  jpeg_error_mgr errors{};
+  encoder.err = jpeg_std_error(&errors);
+  jpeg_create_compress(&encoder);
+  unsigned char* buffer = nullptr;
+  unsigned long size = 0;
+  jpeg_mem_dest(&encoder, &buffer, &size);
+  encoder.image_width = static_cast<JDIMENSION>(width);
+  encoder.image_height = static_cast<JDIMENSION>(height);
+  encoder.input_components = components;
+  encoder.in_color_space = components == 1 ? JCS_GRAYSCALE : components == 3 ? JCS_RGB : JCS_CMYK;
+  jpeg_set_defaults(&encoder);
+  if (keep_rgb) jpeg_set_colorspace(&encoder, JCS_RGB);
+  jpeg_set_quality(&encoder, quality, TRUE);
+  if (progressive) jpeg_simple_progression(&encoder);
+  jpeg_start_compress(&encoder, TRUE);
+  const std::size_t row_bytes = static_cast<std::size_t>(width * components);
+  while (encoder.next_scanline < encoder.image_height) {
+    JSAMPROW row = const_cast<JSAMPLE*>(samples.data() + encoder.next_scanline * row_bytes);
+    jpeg_write_scanlines(&encoder, &row, 1);
+  }
+  jpeg_finish_compress(&encoder);
+  jpeg_destroy_compress(&encoder);
+  std::vector<std::uint8_t> bytes(buffer, buffer + size);
+  std::free(buffer);
+  return bytes;
+}
+
+// Smooth samples (JPEG's quantisation leaves them nearly as they were),
+// each channel its own pattern.
+std::vector<std::uint8_t> SmoothSamples(int width, int height, int components) {
+  std::vector<std::uint8_t> samples;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      for (int c = 0; c < components; ++c) {
+        samples.push_back(static_cast<std::uint8_t>(40 + (x * (c + 1) + y * (3 - c)) % 170));
+      }
+    }
+  }
+  return samples;
+}
+
+int BT601(int r, int g, int b) { return static_cast<int>(std::lround(0.299 * r + 0.587 * g + 0.114 * b)); }
 
 class ImageFileTest : public ::testing::Test {
  protected:
@@ -203,6 +256,220 @@ TEST_F(ImageFileTest, ColourAndAlphaImagesAreRejected) {
   ExpectRejected(std::vector<std::uint8_t>(ppm.begin(), ppm.end()), "is a colour image; opticap reads monochrome");
 }
 
+TEST_F(ImageFileTest, GreyJpegsReadAsLibjpegDecodesThem) {
+  const int width = 37;
+  const int height = 21;
+  const std::vector<std::uint8_t> samples = SmoothSamples(width, height, 1);
+  for (const bool progressive : {false, true}) {
+    SCOPED_TRACE(progressive ? "progressive" : "baseline");
+    const fs::path path = folder_ / "grey.jpg";  // any name: recognised by content
+    testing::WriteFileBytes(path, EncodeJpeg(width, height, 1, samples, 95, progressive));
+    const core::Image image = ReadImageFile(path);
+    ASSERT_EQ(image.Format(), core::PixelFormat::kMono8);
+    ASSERT_EQ(image.Size(), (core::ImageSize{width, height}));
+    EXPECT_TRUE(ReadGreyImageFile(path) == image);
+    // OpenCV's reader (the same libjpeg underneath) gives the same pixels;
+    // both are close to what was encoded.
+    const cv::Mat reference = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(reference.type(), CV_8UC1);
+    int largest_difference = 0;
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; ++x) {
+        ASSERT_EQ(image.At(x, y), reference.at<std::uint8_t>(y, x)) << x << ", " << y;
+        largest_difference = std::max(largest_difference, std::abs(image.At(x, y) - samples[y * width + x]));
+      }
+    }
+    EXPECT_LE(largest_difference, 8);
+  }
+  // Named .png, still read as the JPEG it is.
+  testing::WriteFileBytes(folder_ / "misnamed.png", EncodeJpeg(width, height, 1, samples, 90));
+  EXPECT_EQ(ReadImageFile(folder_ / "misnamed.png").Size(), (core::ImageSize{width, height}));
+}
+
+TEST_F(ImageFileTest, ColourJpegsAreRejectedOrReadAsLuminance) {
+  // Flat patches of known colour: the luminance is exact there (up to the
+  // JPEG's rounding), away from the patches' edges.
+  const int width = 64;
+  const int height = 32;
+  const int colours[4][3] = {{200, 30, 40}, {20, 180, 60}, {30, 50, 220}, {250, 240, 10}};
+  std::vector<std::uint8_t> rgb;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const int* colour = colours[(x / 16) % 4];
+      rgb.insert(rgb.end(), {static_cast<std::uint8_t>(colour[0]), static_cast<std::uint8_t>(colour[1]),
+                             static_cast<std::uint8_t>(colour[2])});
+    }
+  }
+  for (const bool keep_rgb : {false, true}) {
+    SCOPED_TRACE(keep_rgb ? "stored as RGB" : "stored as YCbCr");
+    const fs::path path = folder_ / "colour.jpg";
+    testing::WriteFileBytes(path, EncodeJpeg(width, height, 3, rgb, 98, false, keep_rgb));
+    try {
+      ReadImageFile(path);
+      ADD_FAILURE() << "a colour JPEG was read as monochrome";
+    } catch (const core::FileError& error) {
+      EXPECT_EQ(error.path(), path);
+      EXPECT_EQ(error.problem(), "is a colour image; opticap reads monochrome");
+    }
+    const core::Image grey = ReadGreyImageFile(path);
+    ASSERT_EQ(grey.Format(), core::PixelFormat::kMono8);
+    ASSERT_EQ(grey.Size(), (core::ImageSize{width, height}));
+    for (int patch = 0; patch < 4; ++patch) {
+      const int* colour = colours[patch];
+      EXPECT_NEAR(grey.At(patch * 16 + 8, 16), BT601(colour[0], colour[1], colour[2]), 2) << patch;
+    }
+    // Exactly the BT.601 luminance of the decoded colours (OpenCV decodes
+    // them): OpenCV's own grey reading of a YCbCr JPEG is its Y channel.
+    const cv::Mat bgr = cv::imread(path.string(), cv::IMREAD_COLOR);
+    ASSERT_EQ(bgr.type(), CV_8UC3);
+    if (keep_rgb) {
+      for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+          const cv::Vec3b pixel = bgr.at<cv::Vec3b>(y, x);
+          ASSERT_EQ(grey.At(x, y), BT601(pixel[2], pixel[1], pixel[0])) << x << ", " << y;
+        }
+      }
+    } else {
+      const cv::Mat reference = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
+      for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) ASSERT_EQ(grey.At(x, y), reference.at<std::uint8_t>(y, x)) << x << ", " << y;
+      }
+    }
+  }
+  // CMYK: not converted.
+  testing::WriteFileBytes(folder_ / "cmyk.jpg", EncodeJpeg(8, 8, 4, SmoothSamples(8, 8, 4), 90));
+  EXPECT_THROW(ReadImageFile(folder_ / "cmyk.jpg"), core::FileError);
+  try {
+    ReadGreyImageFile(folder_ / "cmyk.jpg");
+    ADD_FAILURE() << "a CMYK JPEG was read";
+  } catch (const core::FileError& error) {
+    EXPECT_NE(error.problem().find("CMYK"), std::string::npos) << error.problem();
+  }
+}
+
+TEST_F(ImageFileTest, ColourPngsReadAsLuminance) {
+  // OpenCV writes B, G, R (and alpha); 8 and 16 bits.
+  cv::Mat bgr(3, 5, CV_8UC3);
+  cv::Mat bgra(3, 5, CV_8UC4);
+  cv::Mat deep(3, 5, CV_16UC3);
+  for (int y = 0; y < 3; ++y) {
+    for (int x = 0; x < 5; ++x) {
+      const int r = (x * 61 + y * 17) % 256, g = (x * 23 + y * 89) % 256, b = (x * 131 + y * 7) % 256;
+      bgr.at<cv::Vec3b>(y, x) = cv::Vec3b(b, g, r);
+      bgra.at<cv::Vec4b>(y, x) = cv::Vec4b(b, g, r, static_cast<std::uint8_t>(x * 60));
+      deep.at<cv::Vec3w>(y, x) = cv::Vec3w(b * 257 + 3, g * 251, r * 255 + y);
+    }
+  }
+  for (const cv::Mat& colour : {bgr, bgra, deep}) {
+    SCOPED_TRACE(colour.channels());
+    std::vector<std::uint8_t> png;
+    cv::imencode(".png", colour, png);
+    ExpectRejected(png, "is a colour image; opticap reads monochrome");
+    const fs::path path = folder_ / "colour.png";
+    testing::WriteFileBytes(path, png);
+    const core::Image grey = ReadGreyImageFile(path);
+    ASSERT_EQ(grey.Size(), (core::ImageSize{5, 3}));
+    ASSERT_EQ(grey.Format(), colour.depth() == CV_16U ? core::PixelFormat::kMono16 : core::PixelFormat::kMono8);
+    for (int y = 0; y < 3; ++y) {
+      for (int x = 0; x < 5; ++x) {
+        int b = 0, g = 0, r = 0;
+        if (colour.depth() == CV_16U) {
+          const cv::Vec3w pixel = colour.at<cv::Vec3w>(y, x);
+          b = pixel[0], g = pixel[1], r = pixel[2];
+        } else {
+          const std::uint8_t* pixel = colour.ptr<std::uint8_t>(y) + x * colour.channels();
+          b = pixel[0], g = pixel[1], r = pixel[2];
+        }
+        EXPECT_EQ(grey.At(x, y), BT601(r, g, b)) << x << ", " << y;
+      }
+    }
+  }
+  // A palette PNG (OpenCV writes none: built by hand), with a tRNS chunk
+  // giving its entries transparency, which is ignored.
+  const int palette[3][3] = {{255, 0, 0}, {12, 200, 90}, {250, 250, 250}};
+  std::vector<std::uint8_t> raw;
+  for (int y = 0; y < 2; ++y) {
+    raw.push_back(0);  // filter type None
+    for (int x = 0; x < 3; ++x) raw.push_back(static_cast<std::uint8_t>((x + y) % 3));
+  }
+  std::vector<std::uint8_t> compressed(compressBound(static_cast<uLong>(raw.size())));
+  uLongf compressed_size = static_cast<uLongf>(compressed.size());
+  ASSERT_EQ(compress(compressed.data(), &compressed_size, raw.data(), static_cast<uLong>(raw.size())), Z_OK);
+  compressed.resize(compressed_size);
+  std::vector<std::uint8_t> indexed = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  std::vector<std::uint8_t> header;
+  AppendBigEndian32(header, 3);
+  AppendBigEndian32(header, 2);
+  header.insert(header.end(), {8, 3, 0, 0, 0});
+  AppendChunk(indexed, "IHDR", header);
+  std::vector<std::uint8_t> entries;
+  for (const auto& entry : palette) {
+    for (const int level : entry) entries.push_back(static_cast<std::uint8_t>(level));
+  }
+  AppendChunk(indexed, "PLTE", entries);
+  AppendChunk(indexed, "tRNS", {0, 128});
+  AppendChunk(indexed, "IDAT", compressed);
+  AppendChunk(indexed, "IEND", {});
+  ExpectRejected(indexed, "is a colour image; opticap reads monochrome");
+  testing::WriteFileBytes(folder_ / "palette.png", indexed);
+  const core::Image from_palette = ReadGreyImageFile(folder_ / "palette.png");
+  ASSERT_EQ(from_palette.Size(), (core::ImageSize{3, 2}));
+  ASSERT_EQ(from_palette.Format(), core::PixelFormat::kMono8);
+  for (int y = 0; y < 2; ++y) {
+    for (int x = 0; x < 3; ++x) {
+      const int* entry = palette[(x + y) % 3];
+      EXPECT_EQ(from_palette.At(x, y), BT601(entry[0], entry[1], entry[2])) << x << ", " << y;
+    }
+  }
+
+  // Grey PNGs read as ReadImageFile reads them.
+  const core::Image image = testing::RandomImage({9, 4}, core::PixelFormat::kMono16, 5);
+  WritePng(image, folder_ / "grey.png");
+  EXPECT_TRUE(ReadGreyImageFile(folder_ / "grey.png") == ReadImageFile(folder_ / "grey.png"));
+}
+
+TEST_F(ImageFileTest, DamagedJpegsAreFileErrors) {
+  const int width = 48;
+  const int height = 40;
+  for (const bool progressive : {false, true}) {
+    SCOPED_TRACE(progressive ? "progressive" : "baseline");
+    const std::vector<std::uint8_t> good =
+        EncodeJpeg(width, height, 1, SmoothSamples(width, height, 1), 90, progressive);
+    ASSERT_GT(good.size(), 300u);
+    // Truncated anywhere, including just before the end-of-image marker:
+    // libjpeg would make up the rest; opticap reports the file.
+    for (const std::size_t length : {std::size_t{3}, std::size_t{4}, std::size_t{20}, std::size_t{200},
+                                     good.size() / 2, good.size() - 2}) {
+      SCOPED_TRACE(length);
+      const fs::path path = folder_ / "cut.jpg";
+      testing::WriteFileBytes(path, std::vector<std::uint8_t>(good.begin(), good.begin() + static_cast<long>(length)));
+      for (const bool grey : {false, true}) {
+        try {
+          grey ? ReadGreyImageFile(path) : ReadImageFile(path);
+          ADD_FAILURE() << "a truncated JPEG was read";
+        } catch (const core::FileError& error) {
+          EXPECT_EQ(error.path(), path);
+          EXPECT_NE(error.problem().find("JPEG"), std::string::npos) << error.problem();
+        }
+      }
+    }
+  }
+  // Junk after the start-of-image marker; a header claiming a huge image.
+  std::vector<std::uint8_t> junk = {0xFF, 0xD8, 0xFF};
+  for (int i = 0; i < 100; ++i) junk.push_back(static_cast<std::uint8_t>(i * 37));
+  ExpectRejected(junk, "corrupt or truncated JPEG file");
+  std::vector<std::uint8_t> huge = EncodeJpeg(width, height, 1, SmoothSamples(width, height, 1), 90);
+  bool patched = false;
+  for (std::size_t i = 0; i + 8 < huge.size() && !patched; ++i) {
+    if (huge[i] == 0xFF && huge[i + 1] == 0xC0) {  // start of frame: length, precision, height, width
+      huge[i + 5] = 0x7F, huge[i + 6] = 0xFF, huge[i + 7] = 0x7F, huge[i + 8] = 0xFF;
+      patched = true;
+    }
+  }
+  ASSERT_TRUE(patched);
+  ExpectRejected(huge, "");
+}
+
 TEST_F(ImageFileTest, BadFilesAreFileErrors) {
   const core::Image image = testing::RandomImage({64, 48}, core::PixelFormat::kMono8, 3);
   WritePng(image, folder_ / "good.png");
@@ -229,7 +496,7 @@ TEST_F(ImageFileTest, BadFilesAreFileErrors) {
   huge[23] = 0xFF;
   ExpectRejected(huge, "");
   std::string text = "hello, not an image";
-  ExpectRejected(std::vector<std::uint8_t>(text.begin(), text.end()), "is not a PNG or PGM image");
+  ExpectRejected(std::vector<std::uint8_t>(text.begin(), text.end()), "is not a PNG, PGM or JPEG image");
   text = "P5 100000 100000 255\n";
   ExpectRejected(std::vector<std::uint8_t>(text.begin(), text.end()), "larger than opticap reads");
   text = "P5 10 10 255\n\x01\x02";

@@ -1,8 +1,11 @@
 #pragma once
-// Monochrome image files: PNG (8- or 16-bit grey) and PGM (binary P5 or
-// ASCII P2, maxval up to 65535), read into core::Image; PNG written. Images
-// of any other kind (colour, grey with alpha) are rejected, not converted:
-// opticap measures grey levels as the camera delivered them.
+// Monochrome image files: PNG (8- or 16-bit grey), PGM (binary P5 or ASCII
+// P2, maxval up to 65535) and JPEG (8-bit grey, baseline or progressive),
+// read into core::Image; PNG written. ReadImageFile rejects images of any
+// other kind (colour, grey with alpha) rather than converting them: opticap
+// measures marker grey levels as the camera delivered them.
+// ReadGreyImageFile converts colour to grey, for photographs of calibration
+// boards, which cameras and phones often save in colour.
 
 #include <filesystem>
 
@@ -10,12 +13,25 @@
 
 namespace opticap::io {
 
-// Reads a PNG or PGM file (recognised by its content, not its name): Mono8
-// for 8-bit (and 1-, 2-, 4-bit) files, Mono16 for 16-bit ones (PGM maxval
-// above 255), grey levels as stored. Errors: core::FileError naming the file
-// (missing, a folder, not a PNG or PGM, truncated or corrupt, a colour image,
-// sides beyond 32768 or more than 2^28 pixels).
+// Reads a PNG, PGM or JPEG file (recognised by its content, not its name):
+// Mono8 for 8-bit (and 1-, 2-, 4-bit) files and JPEGs, Mono16 for 16-bit
+// ones (PGM maxval above 255), grey levels as stored (JPEG: as decoded).
+// Errors: core::FileError naming the file (missing, a folder, not a PNG, PGM
+// or JPEG, truncated or corrupt, a colour image, sides beyond 32768 or more
+// than 2^28 pixels). A JPEG counts as corrupt when libjpeg warns about its
+// data (a premature end, a damaged entropy-coded segment), not only when it
+// gives up: libjpeg would fill the missing part with grey.
 core::Image ReadImageFile(const std::filesystem::path& path);
+
+// As ReadImageFile, but a colour image becomes grey, at the file's bit
+// depth: the luminance Y = 0.299 R + 0.587 G + 0.114 B (ITU-R BT.601) of the
+// stored (gamma-encoded) values, rounded to the nearest level. A YCbCr JPEG
+// (nearly every colour JPEG) gives its Y channel, which is that luminance as
+// the encoder computed it; an RGB JPEG is converted here. Alpha channels and
+// PNG transparency are ignored. Grey files read as ReadImageFile reads them.
+// Errors as ReadImageFile's, and a CMYK JPEG or a colour PPM file, which it
+// does not convert.
+core::Image ReadGreyImageFile(const std::filesystem::path& path);
 
 // Writes `image` as a grey PNG of its bit depth (8 or 16) through a
 // temporary file renamed into place. compression_level is zlib's, 0 (none,
