@@ -21,7 +21,7 @@ set(OPTICAP_SYNTHETIC_IMAGING_SOURCES
   src/ray_reach.cc src/visibility.cc src/ghosts.cc)
 # Calibration objects: boards, wand, L-frame.
 set(OPTICAP_SYNTHETIC_CALIBRATION_SOURCES
-  src/apriltag_family.cc src/board_texture.cc src/board_rendering.cc src/board_poses.cc src/wand.cc
+  src/apriltag_family.cc src/aruco_marker_bits.cc src/board_texture.cc src/board_rendering.cc src/board_poses.cc src/wand.cc
   src/lframe.cc)
 # Scenes and the capture that writes them out.
 set(OPTICAP_SYNTHETIC_SCENE_SOURCES
@@ -36,7 +36,7 @@ opticap_add_library(synthetic
     ${OPTICAP_SYNTHETIC_CALIBRATION_SOURCES}
     ${OPTICAP_SYNTHETIC_SCENE_SOURCES}
   PUBLIC_DEPS opticap::core opticap::io
-  PRIVATE_DEPS glm::glm apriltag::apriltag tomlplusplus::tomlplusplus
+  PRIVATE_DEPS glm::glm apriltag::apriltag tomlplusplus::tomlplusplus opencv_core opencv_aruco
 )
 
 opticap_add_test(synthetic seeded_random_test SOURCES src/seeded_random_test.cc DEPS opticap::synthetic)
@@ -59,7 +59,7 @@ opticap_add_test(synthetic ghosts_test SOURCES src/ghosts_test.cc DEPS opticap::
 
 # Tests of the calibration objects.
 opticap_add_test(synthetic board_rendering_test SOURCES src/board_rendering_test.cc
-  DEPS opticap::synthetic apriltag::apriltag opencv_core opencv_imgproc opencv_calib3d)
+  DEPS opticap::synthetic apriltag::apriltag opencv_core opencv_imgproc opencv_calib3d opencv_aruco)
 opticap_add_test(synthetic board_poses_test SOURCES src/board_poses_test.cc DEPS opticap::synthetic)
 opticap_add_test(synthetic wand_test SOURCES src/wand_test.cc DEPS opticap::synthetic)
 opticap_add_test(synthetic lframe_test SOURCES src/lframe_test.cc DEPS opticap::synthetic)

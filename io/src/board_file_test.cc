@@ -80,6 +80,46 @@ TEST(BoardFileTest, ChessboardRoundTripsWithoutAprilGridKeys) {
   EXPECT_EQ(read.tag_size_m, 0.03);
 }
 
+TEST(BoardFileTest, CharucoRoundTripsWithItsKeys) {
+  const std::filesystem::path folder = FreshTestFolder("BoardFileTest", "CharucoRoundTrips");
+  core::CalibrationBoard board;
+  board.kind = core::BoardKind::kCharuco;
+  board.rows = 6;
+  board.cols = 9;
+  board.tag_size_m = 0.04;
+  board.marker_size_m = 0.031;
+  board.aruco_dictionary = core::ArucoDictionary::kAprilTag36h11;
+  board.first_tag_id = 100;
+  const std::filesystem::path path = folder / "board.toml";
+  WriteBoardFile(board, path);
+  std::string text = FileText(path);
+  EXPECT_NE(text.find("kind = \"charuco\"\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("dictionary = \"DICT_APRILTAG_36h11\"\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("marker_size_m = 0.031\n"), std::string::npos) << text;
+  EXPECT_EQ(text.find("family"), std::string::npos) << text;
+  EXPECT_EQ(text.find("tag_spacing"), std::string::npos) << text;
+  EXPECT_EQ(text.find("legacy_layout"), std::string::npos) << text;
+  EXPECT_EQ(ReadBoardFile(path), board);
+  board.legacy_layout = true;
+  WriteBoardFile(board, path);
+  text = FileText(path);
+  EXPECT_NE(text.find("legacy_layout = true\n"), std::string::npos) << text;
+  EXPECT_EQ(ReadBoardFile(path), board);
+}
+
+TEST(BoardFileTest, KalibrAprilGridRoundTrips) {
+  const std::filesystem::path folder = FreshTestFolder("BoardFileTest", "KalibrAprilGridRoundTrips");
+  core::CalibrationBoard board;
+  board.corner_squares = true;
+  board.tag_spacing = 0.3;
+  const std::filesystem::path path = folder / "board.toml";
+  WriteBoardFile(board, path);
+  EXPECT_NE(FileText(path).find("corner_squares = true\n"), std::string::npos) << FileText(path);
+  EXPECT_EQ(ReadBoardFile(path), board);
+  EXPECT_EQ(ReadError(folder, AprilGridText("corner_squares = false\n")), "");
+  EXPECT_FALSE(ReadBoardFile(folder / "board.toml").corner_squares);
+}
+
 TEST(BoardFileTest, ReadsHandWrittenFiles) {
   const std::filesystem::path folder = FreshTestFolder("BoardFileTest", "ReadsHandWrittenFiles");
   EXPECT_EQ(ReadError(folder, AprilGridText()), "");
@@ -99,6 +139,9 @@ TEST(BoardFileTest, EveryBadInputNamesTheKey) {
     std::string expected;  // in the problem
   };
   const std::string chess = "kind = \"chessboard\"\nrows = 6\ncols = 8\ntag_size_m = 0.04\n";
+  const std::string charuco =
+      "kind = \"charuco\"\nrows = 5\ncols = 7\ntag_size_m = 0.04\ndictionary = \"DICT_5X5_100\"\n"
+      "marker_size_m = 0.03\n";
   const Case cases[] = {
       {"kind = \n", "TOML syntax error at line 1"},
       {AprilGridText("colour = \"red\"\n"), "colour: unknown key"},
@@ -149,12 +192,44 @@ TEST(BoardFileTest, EveryBadInputNamesTheKey) {
        "tag_spacing: 0.25 is below 0.8"},
       {chess + "family = \"tag36h11\"\n" + std::string(kMetadata), "family: does not apply to a chessboard"},
       {"kind = \"chessboard\"\nrows = 1\ncols = 8\ntag_size_m = 0.04\n" + std::string(kMetadata), "rows: 1 is outside"},
+      {chess + "marker_size_m = 0.03\n" + std::string(kMetadata), "marker_size_m: does not apply to a chessboard"},
+      {chess + "corner_squares = true\n" + std::string(kMetadata), "corner_squares: does not apply"},
+      {AprilGridText("dictionary = \"DICT_4X4_50\"\n"), "dictionary: does not apply to an AprilGrid"},
+      {AprilGridText("corner_squares = 1\n"), "corner_squares: expected true or false"},
+      {charuco + "family = \"tag36h11\"\n" + std::string(kMetadata), "family: does not apply to a ChArUco board"},
+      {charuco + "tag_spacing = 0.2\n" + std::string(kMetadata), "tag_spacing: does not apply to a ChArUco board"},
+      {"kind = \"charuco\"\nrows = 5\ncols = 7\ntag_size_m = 0.04\nmarker_size_m = 0.03\n" +
+           std::string(kMetadata),
+       "dictionary: missing"},
+      {"kind = \"charuco\"\nrows = 5\ncols = 7\ntag_size_m = 0.04\ndictionary = \"DICT_5X5_100\"\n" +
+           std::string(kMetadata),
+       "marker_size_m: missing"},
+      {"kind = \"charuco\"\nrows = 5\ncols = 7\ntag_size_m = 0.04\ndictionary = \"DICT_5x5_100\"\n"
+       "marker_size_m = 0.03\n" +
+           std::string(kMetadata),
+       "dictionary: 'DICT_5x5_100' is not one of OpenCV's DICT_ names"},
+      {"kind = \"charuco\"\nrows = 5\ncols = 7\ntag_size_m = 0.04\ndictionary = \"DICT_5X5_100\"\n"
+       "marker_size_m = 0.04\n" +
+           std::string(kMetadata),
+       "marker_size_m: 0.04 is not a positive size below tag_size_m"},
+      {"kind = \"charuco\"\nrows = 10\ncols = 11\ntag_size_m = 0.04\ndictionary = \"DICT_4X4_50\"\n"
+       "marker_size_m = 0.03\n" +
+           std::string(kMetadata),
+       "first_tag_id: markers 0..54 exceed the 50 codes of DICT_4X4_50"},
+      {charuco + "legacy_layout = \"yes\"\n" + std::string(kMetadata), "legacy_layout: expected true or false"},
   };
   for (const Case& c : cases) {
     const std::string problem = ReadError(folder, c.text);
     EXPECT_NE(problem.find(c.expected), std::string::npos) << "problem: '" << problem << "'\nfor:\n" << c.text;
   }
   EXPECT_EQ(ReadError(folder, chess + std::string(kMetadata)), "");
+  EXPECT_EQ(ReadError(folder, charuco + std::string(kMetadata)), "");
+  const core::CalibrationBoard board = ReadBoardFile(folder / "board.toml");
+  EXPECT_EQ(board.kind, core::BoardKind::kCharuco);
+  EXPECT_EQ(board.aruco_dictionary, core::ArucoDictionary::k5x5_100);
+  EXPECT_EQ(board.marker_size_m, 0.03);
+  EXPECT_EQ(board.first_tag_id, 0);
+  EXPECT_FALSE(board.legacy_layout);
 }
 
 TEST(BoardFileTest, MissingFileAndBadBoardAreFileErrors) {

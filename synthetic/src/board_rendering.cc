@@ -49,7 +49,11 @@ class BoardScene {
     centre_in_board_ = board_from_cam.translation;
     front_ = centre_in_board_.z() > 0.0;
     pitch_m_ = board.Pitch_m();
-    half_gap_m_ = board.kind == core::BoardKind::kAprilGrid ? 0.5 * board.tag_spacing * board.tag_size_m : 0.0;
+    gap_m_ = board.kind == core::BoardKind::kAprilGrid ? board.tag_spacing * board.tag_size_m : 0.0;
+    half_gap_m_ = 0.5 * gap_m_;
+    marker_offset_m_ = board.kind == core::BoardKind::kCharuco ? 0.5 * (board.tag_size_m - board.marker_size_m) : 0.0;
+    marker_cells_ =
+        board.kind == core::BoardKind::kCharuco ? core::ArucoDictionaryInfo(board.aruco_dictionary).marker_bits + 2 : 0;
     module_m_ = board.ModuleSize_m();
     sheet_min_ = board.SheetMin_m();
     sheet_max_ = board.SheetMax_m();
@@ -109,19 +113,55 @@ class BoardScene {
  private:
   // The convex cell of constant colour holding a point of the sheet: a
   // module of the nearest tag (AprilGrid; modules beyond the tag's own are
-  // paper) or a square (chessboard; beyond the pattern, paper), clipped by
-  // the sheet.
+  // paper; with corner squares, the gap around a tag in rectangles that
+  // hold either paper or a corner square), a square (chessboard; beyond
+  // the pattern, paper), or a ChArUco square: black, or a marker's cell, or
+  // one of four strips of paper around the marker; clipped by the sheet.
   std::int64_t CellOf(double px, double py) const {
     constexpr std::int64_t kSpan = std::int64_t{1} << 21;  // room for any module index of a sheet
-    if (board_.kind == core::BoardKind::kChessboard) {
-      const auto col = static_cast<std::int64_t>(std::floor(px / pitch_m_)) + 2;
-      const auto row = static_cast<std::int64_t>(std::floor(py / pitch_m_)) + 2;
-      return row * kSpan + col;
+    if (board_.kind != core::BoardKind::kAprilGrid) {
+      const double col = std::floor(px / pitch_m_);
+      const double row = std::floor(py / pitch_m_);
+      const std::int64_t square = (static_cast<std::int64_t>(row) + 2) * kSpan + static_cast<std::int64_t>(col) + 2;
+      if (board_.kind == core::BoardKind::kChessboard) return square;
+      std::int64_t part = 0;  // the whole square
+      if (board_.CharucoMarkerId(static_cast<int>(col), static_cast<int>(row)) >= 0) {
+        const double u = px - col * pitch_m_ - marker_offset_m_;
+        const double v = py - row * pitch_m_ - marker_offset_m_;
+        const double marker_m = board_.marker_size_m;
+        if (u < 0.0) {
+          part = 1;
+        } else if (u >= marker_m) {
+          part = 2;
+        } else if (v < 0.0) {
+          part = 3;
+        } else if (v >= marker_m) {
+          part = 4;
+        } else {
+          // As BoardTexture picks a marker's cell.
+          const int cell_x = std::min(marker_cells_ - 1, static_cast<int>(u / module_m_));
+          const int cell_y = std::min(marker_cells_ - 1, static_cast<int>(v / module_m_));
+          part = 5 + cell_y * marker_cells_ + cell_x;
+        }
+      }
+      return square * 128 + part;  // parts < 5 + 9 * 9
     }
     const int col = std::clamp(static_cast<int>(std::floor((px + half_gap_m_) / pitch_m_)), 0, board_.cols - 1);
     const int row = std::clamp(static_cast<int>(std::floor((py + half_gap_m_) / pitch_m_)), 0, board_.rows - 1);
-    const auto module_x = static_cast<std::int64_t>(std::floor((px - col * pitch_m_) / module_m_)) + kSpan / 2;
-    const auto module_y = static_cast<std::int64_t>(std::floor((py - row * pitch_m_) / module_m_)) + kSpan / 2;
+    auto module_x = static_cast<std::int64_t>(std::floor((px - col * pitch_m_) / module_m_)) + kSpan / 2;
+    auto module_y = static_cast<std::int64_t>(std::floor((py - row * pitch_m_) / module_m_)) + kSpan / 2;
+    if (board_.corner_squares) {
+      const double u = px - col * pitch_m_;
+      const double v = py - row * pitch_m_;
+      const double s = board_.tag_size_m;
+      if (!(u >= 0.0 && u < s && v >= 0.0 && v < s)) {
+        // Outside the tag: 5 x 5 rectangles split at -gap, 0, s, s + gap,
+        // numbered below any module's index.
+        auto band = [this, s](double w) { return w < -gap_m_ ? 0 : w < 0.0 ? 1 : w < s ? 2 : w < s + gap_m_ ? 3 : 4; };
+        module_x = 0;
+        module_y = band(u) * 5 + band(v);
+      }
+    }
     // Unsigned, so that a huge board wraps instead of overflowing; two
     // corners of one pixel never lie 2^21 modules apart.
     const std::uint64_t tag = static_cast<std::uint64_t>(row) * static_cast<std::uint64_t>(board_.cols) +
@@ -138,8 +178,11 @@ class BoardScene {
   Eigen::Vector3d centre_in_board_;
   bool front_ = true;
   double pitch_m_ = 0.0;
+  double gap_m_ = 0.0;
   double half_gap_m_ = 0.0;
   double module_m_ = 0.0;
+  double marker_offset_m_ = 0.0;
+  int marker_cells_ = 0;
   Eigen::Vector2d sheet_min_;
   Eigen::Vector2d sheet_max_;
   float back_level_ = 0.0f;

@@ -9,11 +9,14 @@
 
 #include <apriltag/apriltag.h>
 #include <gtest/gtest.h>
+#include <opencv2/aruco.hpp>
+#include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "apriltag_family.h"
+#include "aruco_marker_bits.h"
 #include "board_texture.h"
 #include "opticap/core/error.h"
 
@@ -336,6 +339,362 @@ TEST(BoardRenderingTest, ChessboardCornersAreFoundWithinATenthOfAPixel) {
     std::printf("[ accuracy ] chessboard tilted 30 deg%s: %zu corners, error max %.4f px, RMS %.4f px\n",
                 distortion ? ", distortion" : "", found.size(), max_error, std::sqrt(sum_squares / found.size()));
     EXPECT_LT(max_error, 0.1);
+  }
+}
+
+TEST(BoardRenderingTest, ArucoDictionariesMatchOpenCv) {
+  for (const core::ArucoDictionaryLayout& layout : core::ArucoDictionaries()) {
+    const cv::Ptr<cv::aruco::Dictionary> dictionary =
+        cv::aruco::getPredefinedDictionary(static_cast<int>(layout.dictionary));
+    EXPECT_EQ(dictionary->markerSize, layout.marker_bits) << layout.name;
+    EXPECT_EQ(dictionary->bytesList.rows, layout.code_count) << layout.name;
+  }
+  EXPECT_EQ(static_cast<int>(core::ArucoDictionary::k6x6_250), cv::aruco::DICT_6X6_250);
+  EXPECT_EQ(static_cast<int>(core::ArucoDictionary::kAprilTag36h11), cv::aruco::DICT_APRILTAG_36h11);
+}
+
+TEST(BoardRenderingTest, ArucoMarkerModulesAreOpenCvsDrawing) {
+  for (core::ArucoDictionary dictionary :
+       {core::ArucoDictionary::k4x4_50, core::ArucoDictionary::k5x5_100, core::ArucoDictionary::k7x7_1000,
+        core::ArucoDictionary::kAprilTag36h11}) {
+    const int cells = core::ArucoDictionaryInfo(dictionary).marker_bits + 2;
+    for (int id : {0, 1, 17, 29}) {
+      const std::vector<std::uint8_t> modules = internal::ArucoMarkerModules(dictionary, id);
+      ASSERT_EQ(modules.size(), static_cast<std::size_t>(cells * cells));
+      cv::Mat drawn;
+      cv::aruco::getPredefinedDictionary(static_cast<int>(dictionary))->drawMarker(id, cells * 10, drawn, 1);
+      int differences = 0;
+      for (int y = 0; y < cells; ++y) {
+        for (int x = 0; x < cells; ++x) {
+          const bool white = drawn.at<std::uint8_t>(y * 10 + 5, x * 10 + 5) > 127;
+          if (white != (modules[static_cast<std::size_t>(y * cells + x)] != 0)) ++differences;
+        }
+      }
+      EXPECT_EQ(differences, 0) << core::ArucoDictionaryName(dictionary) << " id " << id;
+    }
+  }
+  EXPECT_THROW(internal::ArucoMarkerModules(core::ArucoDictionary::k4x4_50, 50), core::Error);
+}
+
+// The board as OpenCV 4.6's CharucoBoard::draw prints it, 80 px a square:
+// the reflectance at each pixel's centre, and what OpenCV drew there.
+// Returns the pixels that disagree (OpenCV's clearly black or white) and
+// counts OpenCV's grey pixels in `grey`.
+int CompareWithOpenCvDrawing(const core::CalibrationBoard& board, const cv::Mat& drawn, int rows_drawn, int& grey) {
+  const internal::BoardTexture texture(board);
+  constexpr int kSquare_px = 80;
+  int differences = 0;
+  grey = 0;
+  for (int v = 0; v < board.rows * kSquare_px; ++v) {
+    for (int u = 0; u < board.cols * kSquare_px; ++u) {
+      // The drawing's lower board.rows rows of squares are this board.
+      const int drawn_v = v + (rows_drawn - board.rows) * kSquare_px;
+      const int level = drawn.at<std::uint8_t>(drawn_v, u);
+      if (level > 64 && level < 192) {
+        ++grey;
+        continue;
+      }
+      const double x = (u + 0.5) / kSquare_px * board.tag_size_m;
+      const double y = board.rows * board.tag_size_m - (v + 0.5) / kSquare_px * board.tag_size_m;
+      if ((texture.Reflectance(x, y) > 0.5f) != (level >= 192)) ++differences;
+    }
+  }
+  return differences;
+}
+
+TEST(BoardRenderingTest, CharucoTextureIsOpenCvsDrawing) {
+  // Squares of 80 px and markers of 60 px (6 cells of 10 px) leave OpenCV's
+  // drawing no rounding to do.
+  for (int rows : {4, 5, 6, 7}) {
+    core::CalibrationBoard board;
+    board.kind = core::BoardKind::kCharuco;
+    board.rows = rows;
+    board.cols = rows < 6 ? 5 : 6;  // odd and even columns too
+    board.tag_size_m = 0.04;
+    board.marker_size_m = 0.03;
+    board.aruco_dictionary = core::ArucoDictionary::k4x4_50;
+    board.first_tag_id = 0;
+    const cv::Ptr<cv::aruco::CharucoBoard> opencv = cv::aruco::CharucoBoard::create(
+        board.cols, rows, 0.04f, 0.03f, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50));
+    cv::Mat drawn;
+    opencv->draw(cv::Size(board.cols * 80, rows * 80), drawn, 0, 1);
+    int grey = 0;
+    EXPECT_EQ(CompareWithOpenCvDrawing(board, drawn, rows, grey), 0) << rows << " rows";
+    EXPECT_LT(grey, board.cols * rows * 80 * 80 / 100) << rows << " rows";
+
+    // OpenCV up to 4.5 laid out an even number of rows as 4.6 lays out one
+    // more row with the top row cut off, its markers' ids taken by that row.
+    if (rows % 2 == 1) continue;
+    board.legacy_layout = true;
+    const cv::Ptr<cv::aruco::CharucoBoard> taller = cv::aruco::CharucoBoard::create(
+        board.cols, rows + 1, 0.04f, 0.03f, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50));
+    taller->draw(cv::Size(board.cols * 80, (rows + 1) * 80), drawn, 0, 1);
+    board.first_tag_id = board.cols / 2;  // the cut row's markers
+    EXPECT_EQ(CompareWithOpenCvDrawing(board, drawn, rows + 1, grey), 0) << rows << " rows, legacy";
+    board.legacy_layout = false;
+    EXPECT_GT(CompareWithOpenCvDrawing(board, drawn, rows + 1, grey), 1000) << "the layouts differ";
+  }
+}
+
+struct CharucoResult {
+  int markers_expected = 0;
+  int markers_found = 0;
+  int markers_wrong = 0;
+  double marker_max_px = 0.0;
+  int corners_expected = 0;
+  int corners_found = 0;
+  double corner_max_px = 0.0;
+  double corner_rms_px = 0.0;
+  Eigen::Vector2d corner_mean_px = Eigen::Vector2d::Zero();
+};
+
+// OpenCV aruco on a rendered ChArUco board: markers (their corners against
+// the truth), then interpolateCornersCharuco on OpenCV's own board
+// description with the board's ids.
+CharucoResult DetectCharuco(const core::Camera& camera, const core::CalibrationBoard& board,
+                            const core::Rigid3& world_from_board, std::uint64_t seed) {
+  SeededRandom random(seed);
+  core::Image image;
+  RenderBoardImage(camera, board, world_from_board, BoardImagingOptions{}, random, image);
+  const cv::Mat grey(image.Height(), image.Width(), CV_8UC1, image.Bytes().data());
+  const cv::Ptr<cv::aruco::Dictionary> dictionary =
+      cv::aruco::getPredefinedDictionary(static_cast<int>(board.aruco_dictionary));
+  std::vector<std::vector<cv::Point2f>> marker_corners;
+  std::vector<int> marker_ids;
+  const cv::Ptr<cv::aruco::DetectorParameters> parameters = cv::aruco::DetectorParameters::create();
+  cv::aruco::detectMarkers(grey, dictionary, marker_corners, marker_ids, parameters);
+
+  CharucoResult result;
+  result.markers_expected = board.CharucoMarkerCount();
+  const double s = board.tag_size_m;
+  const double m = board.marker_size_m;
+  const double offset = 0.5 * (s - m);
+  std::map<int, Eigen::Vector2d> lower_left;  // marker id -> its square's lower-left corner
+  for (int row = 0; row < board.rows; ++row) {
+    for (int col = 0; col < board.cols; ++col) {
+      const int id = board.CharucoMarkerId(col, row);
+      if (id >= 0) lower_left[id] = Eigen::Vector2d(col * s + offset, row * s + offset);
+    }
+  }
+  for (std::size_t i = 0; i < marker_ids.size(); ++i) {
+    const auto found = lower_left.find(marker_ids[i]);
+    if (found == lower_left.end()) {
+      ++result.markers_wrong;
+      continue;
+    }
+    ++result.markers_found;
+    // OpenCV's marker corners: upper left, upper right, lower right, lower left.
+    const Eigen::Vector2d p = found->second;
+    const Eigen::Vector2d in_board[4] = {{p.x(), p.y() + m}, {p.x() + m, p.y() + m}, {p.x() + m, p.y()}, p};
+    for (int c = 0; c < 4; ++c) {
+      const Eigen::Vector2d truth =
+          *camera.ProjectToPixel(world_from_board * Eigen::Vector3d(in_board[c].x(), in_board[c].y(), 0.0));
+      const cv::Point2f& corner = marker_corners[i][static_cast<std::size_t>(c)];
+      result.marker_max_px = std::max(result.marker_max_px, (Eigen::Vector2d(corner.x, corner.y) - truth).norm());
+    }
+  }
+
+  const cv::Ptr<cv::aruco::CharucoBoard> opencv = cv::aruco::CharucoBoard::create(
+      board.cols, board.rows, static_cast<float>(s), static_cast<float>(m), dictionary);
+  for (int& id : opencv->ids) id += board.first_tag_id;
+  std::vector<cv::Point2f> corners;
+  std::vector<int> corner_ids;
+  if (!marker_ids.empty()) {
+    cv::aruco::interpolateCornersCharuco(marker_corners, marker_ids, grey, opencv, corners, corner_ids);
+  }
+  const std::vector<ProjectedCorner> truth = ProjectBoardCorners(camera, board, world_from_board);
+  for (const ProjectedCorner& corner : truth) result.corners_expected += corner.visible ? 1 : 0;
+  double sum_squares = 0.0;
+  for (std::size_t i = 0; i < corner_ids.size(); ++i) {
+    const ProjectedCorner& expected = truth.at(static_cast<std::size_t>(corner_ids[i]));
+    EXPECT_EQ(expected.corner, corner_ids[i]);
+    const Eigen::Vector2d error = Eigen::Vector2d(corners[i].x, corners[i].y) - expected.uv_px;
+    ++result.corners_found;
+    result.corner_max_px = std::max(result.corner_max_px, error.norm());
+    result.corner_mean_px += error;
+    sum_squares += error.squaredNorm();
+  }
+  if (result.corners_found > 0) {
+    result.corner_rms_px = std::sqrt(sum_squares / result.corners_found);
+    result.corner_mean_px /= result.corners_found;
+  }
+  return result;
+}
+
+void ReportCharuco(const std::string& name, const CharucoResult& r) {
+  std::printf("[ accuracy ] ChArUco %s: %d/%d markers (%d wrong), marker corners max %.3f px; %d/%d corners, "
+              "max %.3f px, RMS %.3f px, mean (%+.3f, %+.3f) px\n",
+              name.c_str(), r.markers_found, r.markers_expected, r.markers_wrong, r.marker_max_px, r.corners_found,
+              r.corners_expected, r.corner_max_px, r.corner_rms_px, r.corner_mean_px.x(), r.corner_mean_px.y());
+}
+
+TEST(BoardRenderingTest, CharucoBoardsAreDetectedByOpenCvAruco) {
+  struct Case {
+    int rows, cols;
+    core::ArucoDictionary dictionary;
+    int first_id;
+    double tilt_deg;
+  };
+  const Case cases[] = {
+      {6, 9, core::ArucoDictionary::k5x5_100, 0, 0.0},
+      {5, 7, core::ArucoDictionary::k6x6_250, 20, 35.0},
+      {8, 11, core::ArucoDictionary::kAprilTag36h11, 3, 25.0},
+  };
+  for (const Case& c : cases) {
+    core::CalibrationBoard board;
+    board.kind = core::BoardKind::kCharuco;
+    board.rows = c.rows;
+    board.cols = c.cols;
+    board.tag_size_m = 0.05;
+    board.marker_size_m = 0.037;
+    board.aruco_dictionary = c.dictionary;
+    board.first_tag_id = c.first_id;
+    for (bool distortion : {false, true}) {
+      const core::Camera camera = TestCamera(distortion);
+      const CharucoResult r =
+          DetectCharuco(camera, board, BoardFacingCamera(board, 0.9, c.tilt_deg * kPi / 180.0, 0.15), 11);
+      ReportCharuco(std::to_string(c.rows) + "x" + std::to_string(c.cols) + " " +
+                        std::string(core::ArucoDictionaryName(c.dictionary)) + " tilt " +
+                        std::to_string(static_cast<int>(c.tilt_deg)) + (distortion ? ", distortion" : ""),
+                    r);
+      EXPECT_EQ(r.markers_found, r.markers_expected);
+      EXPECT_EQ(r.markers_wrong, 0);
+      EXPECT_EQ(r.corners_found, r.corners_expected);
+      // OpenCV's own corners: the markers' unrefined (from their contours),
+      // the ChArUco corners after OpenCV's cornerSubPix, which leaves them
+      // half a pixel off along both axes (detect/ corrects that).
+      EXPECT_LT(r.marker_max_px, 1.5);
+      EXPECT_LT(r.corner_max_px, 1.0);
+      EXPECT_NEAR(r.corner_mean_px.x(), 0.5, 0.1);
+      EXPECT_NEAR(r.corner_mean_px.y(), 0.5, 0.1);
+    }
+  }
+}
+
+TEST(BoardRenderingTest, KalibrAprilGridIsReadByOpenCvAruco) {
+  core::CalibrationBoard board;
+  board.corner_squares = true;
+  board.rows = 5;
+  board.cols = 6;
+  board.tag_spacing = 0.3;
+  const core::Camera camera = TestCamera(true);
+  const core::Rigid3 world_from_board = BoardFacingCamera(board, 1.0, 0.4, 0.2);
+  SeededRandom random(2);
+  core::Image image;
+  RenderBoardImage(camera, board, world_from_board, BoardImagingOptions{}, random, image);
+  // Stock libapriltag reads no tag of Kalibr's print.
+  EXPECT_TRUE(DetectTags(image, board.tag_family).empty());
+  const cv::Mat grey(image.Height(), image.Width(), CV_8UC1, image.Bytes().data());
+  const cv::Ptr<cv::aruco::DetectorParameters> parameters = cv::aruco::DetectorParameters::create();
+  parameters->markerBorderBits = 2;
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> ids;
+  cv::aruco::detectMarkers(grey, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11), corners, ids,
+                           parameters);
+  EXPECT_EQ(ids.size(), 30u);
+  const std::vector<ProjectedCorner> truth = ProjectBoardCorners(camera, board, world_from_board);
+  // For each OpenCV corner k, the board corner it lies nearest.
+  int order_counts[4][4] = {};
+  double max_error = 0.0;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    ASSERT_GE(ids[i], 0);
+    ASSERT_LT(ids[i], 30);
+    for (int k = 0; k < 4; ++k) {
+      int best = -1;
+      double best_distance = 1e9;
+      for (int c = 0; c < 4; ++c) {
+        const Eigen::Vector2d truth_px = truth[static_cast<std::size_t>(4 * ids[i] + c)].uv_px;
+        const cv::Point2f& p = corners[i][static_cast<std::size_t>(k)];
+        const double distance = (Eigen::Vector2d(p.x, p.y) - truth_px).norm();
+        if (distance < best_distance) {
+          best_distance = distance;
+          best = c;
+        }
+      }
+      ++order_counts[k][best];
+      max_error = std::max(max_error, best_distance);
+    }
+  }
+  // OpenCV's corners 0..3 are the board's (libapriltag's) 1, 0, 3, 2: its
+  // tag36h11 bit images are libapriltag's mirrored.
+  const int expected_corner[4] = {1, 0, 3, 2};
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(order_counts[k][expected_corner[k]], static_cast<int>(ids.size())) << "OpenCV corner " << k;
+  }
+  // Unrefined: OpenCV's contour corners sit poorly at the X-corners where
+  // a tag meets its corner squares (detect/ refines them).
+  std::printf("[ accuracy ] Kalibr AprilGrid through OpenCV aruco, unrefined: max %.3f px\n", max_error);
+  EXPECT_LT(max_error, 5.0);
+}
+
+// Without blur or noise, a frontal view maps each pixel to a square of the
+// board plane: every pixel must be the exact mean of the texture over it
+// (BoardTexture's areas, which CharucoTextureIsOpenCvsDrawing checks against
+// OpenCV). Also at the pose that puts edges exactly on pixel boundaries,
+// where the renderer's shortcut for pixels of one region must agree with
+// the texture to the last bit.
+TEST(BoardRenderingTest, FrontalPixelsAreTheTexturesExactMeans) {
+  core::Camera camera;
+  camera.name = "test";
+  camera.image_size = {800, 640};
+  camera.intrinsics = {700.0, 700.0, 400.0, 320.0, 0.0};
+  camera.cam_from_world = core::Rigid3::Identity();
+  std::vector<core::CalibrationBoard> boards(4);
+  boards[0].rows = 3;
+  boards[0].cols = 4;
+  boards[0].corner_squares = true;
+  boards[0].tag_spacing = 0.3;
+  boards[1].kind = core::BoardKind::kCharuco;
+  boards[1].rows = 4;
+  boards[1].cols = 5;
+  boards[1].tag_size_m = 0.06;
+  boards[1].marker_size_m = 0.045;
+  boards[2].rows = 3;
+  boards[2].cols = 4;
+  boards[3].kind = core::BoardKind::kChessboard;
+  boards[3].rows = 5;
+  boards[3].cols = 6;
+  boards[3].tag_size_m = 0.05;
+  BoardImagingOptions options;
+  options.noise = false;
+  options.psf_sigma_px = 0.0;
+  options.format = core::PixelFormat::kMono16;
+  const double pixel_m = 0.8 / 700.0;  // at 0.8 m
+  for (const core::CalibrationBoard& board : boards) {
+    const internal::BoardTexture texture(board);
+    for (const Eigen::Vector2d& shift : {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(1.3e-4, 2.1e-4)}) {
+      core::Rigid3 world_from_board = BoardFacingCamera(board, 0.8);
+      world_from_board.translation.head<2>() += shift;
+      SeededRandom random(1);
+      core::Image image;
+      RenderBoardImage(camera, board, world_from_board, options, random, image);
+      int wrong = 0;
+      double worst = 0.0;
+      for (int v = 0; v < camera.image_size.height_px; ++v) {
+        for (int u = 0; u < camera.image_size.width_px; ++u) {
+          // Board x = camera x, board y = -camera y.
+          const double x0 = (u - 0.5 - 400.0) * pixel_m - world_from_board.translation.x();
+          const double y1 = world_from_board.translation.y() - (v - 0.5 - 320.0) * pixel_m;
+          internal::BoardPolygon patch;
+          patch.count = 4;
+          patch.vertices[0] = {x0, y1 - pixel_m};
+          patch.vertices[1] = {x0 + pixel_m, y1 - pixel_m};
+          patch.vertices[2] = {x0 + pixel_m, y1};
+          patch.vertices[3] = {x0, y1};
+          const double area = pixel_m * pixel_m;
+          const double sheet = texture.SheetArea(patch);
+          const double ink = std::min(sheet, texture.InkArea(patch));
+          const double level = (options.background_level * (area - sheet) + options.white_level * (sheet - ink) +
+                                options.black_level * ink) /
+                               area;
+          const double error = std::abs(image.At(u, v) / 65535.0 - level);
+          worst = std::max(worst, error);
+          wrong += error > 1e-3 ? 1 : 0;
+        }
+      }
+      EXPECT_EQ(wrong, 0) << core::BoardKindName(board.kind) << (board.corner_squares ? " (Kalibr)" : "")
+                          << ", shift " << shift.transpose() << ": worst " << worst;
+    }
   }
 }
 

@@ -1,8 +1,9 @@
 #pragma once
 // What a printed calibration board looks like at a point of its plane
 // (internal to synthetic): the reflectance the board renderer samples.
-// AprilGrid tags come from libapriltag's own family bits, so they decode to
-// their ids bit for bit.
+// AprilGrid tags come from libapriltag's own family bits and ChArUco
+// markers from OpenCV's dictionaries, so they decode to their ids bit for
+// bit.
 
 #include <array>
 #include <cstdint>
@@ -22,6 +23,10 @@ namespace opticap::synthetic::internal {
 // apriltag_to_image draws it. Cells that are neither, outside the border,
 // are white (paper).
 std::vector<std::uint8_t> TagModules(const core::CalibrationBoard& board, int tag_id);
+// A tag as Kalibr prints it (board.corner_squares): width_at_border + 2
+// cells, all of them inside the detected quad, a 2-cell black border
+// around the same data bits.
+std::vector<std::uint8_t> KalibrTagModules(const core::CalibrationBoard& board, int tag_id);
 
 // A convex polygon in the board plane (metres), counter-clockwise or
 // clockwise, with room for what clipping a quadrilateral by a box leaves.
@@ -53,6 +58,12 @@ class BoardTexture {
  private:
   float AprilGridReflectance(double x_m, double y_m) const;
   float ChessboardReflectance(double x_m, double y_m) const;
+  float CharucoReflectance(double x_m, double y_m) const;
+  double AprilGridInkArea(const BoardPolygon& polygon, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const;
+  double CharucoInkArea(const BoardPolygon& polygon, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const;
+  // Kalibr's corner squares: whether a point, given from the lower-left
+  // corner of its nearest tag, is on one.
+  bool OnCornerSquare(double u_m, double v_m) const;
 
   core::CalibrationBoard board_;
   double sheet_min_x_ = 0.0, sheet_min_y_ = 0.0, sheet_max_x_ = 0.0, sheet_max_y_ = 0.0;
@@ -63,6 +74,15 @@ class BoardTexture {
   int total_width_ = 0;
   int border_start_ = 0;  // first module of the border within a tag's modules
   std::vector<std::vector<std::uint8_t>> tags_;  // by row * cols + col
+  double gap_m_ = 0.0;  // AprilGrid: the gap between tags, the corner squares' edge
+  // ChArUco: the marker in each square (by row * cols + col; rows from the
+  // bottom), an index into markers_ or -1 for a black square; each marker's
+  // cells (ArucoMarkerModules); the marker's offset in its square.
+  std::vector<int> square_marker_;
+  std::vector<std::vector<std::uint8_t>> markers_;
+  int marker_width_ = 0;  // cells along a marker's side
+  double marker_m_ = 0.0;
+  double marker_offset_m_ = 0.0;
 };
 
 }  // namespace opticap::synthetic::internal

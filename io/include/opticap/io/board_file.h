@@ -2,19 +2,23 @@
 // The calibration board file (board.toml): one core::CalibrationBoard as
 // TOML, described in docs/formats.md ("Calibration board file").
 //
-//   kind = "aprilgrid"          # or "chessboard"
+//   kind = "aprilgrid"          # or "chessboard" or "charuco"
 //   family = "tag36h11"         # AprilGrid only
-//   rows = 6                    # tags (AprilGrid) or squares (chessboard)
+//   rows = 6                    # tags (AprilGrid) or squares
 //   cols = 8
-//   tag_size_m = 0.08
+//   tag_size_m = 0.08           # a tag's or a square's edge
 //   tag_spacing = 0.25          # AprilGrid only
-//   first_tag_id = 0            # AprilGrid only; optional, 0 when absent
+//   first_tag_id = 0            # AprilGrid, ChArUco; optional, 0 when absent
+//   corner_squares = false      # AprilGrid only, optional: Kalibr's print
+//   dictionary = "DICT_4X4_50"  # ChArUco only: OpenCV's dictionary name
+//   marker_size_m = 0.06        # ChArUco only
+//   legacy_layout = false       # ChArUco only, optional: OpenCV <= 4.5's layout
 //
 //   [metadata]
 //   format = "opticap-board"
 //   version = 1
 //
-// Unknown keys, and AprilGrid keys in a chessboard file, are rejected: a
+// Unknown keys, and the keys of another kind of board, are rejected: a
 // misspelt key would otherwise silently leave a default in place.
 
 #include <filesystem>

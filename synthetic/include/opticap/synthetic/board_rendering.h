@@ -1,5 +1,5 @@
 #pragma once
-// Images of a calibration board (AprilGrid or chessboard) as a camera of the
+// Images of a calibration board (AprilGrid, chessboard or ChArUco) as a camera of the
 // rig sees it, lens distortion included, and the exact pixels of its corners.
 //
 // Rendering model (docs/synthetic.md): a pixel is the exact mean
