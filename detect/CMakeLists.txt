@@ -2,8 +2,10 @@ opticap_add_library(detect
   SOURCES
     src/blob_detector.cc
     src/detect_capture.cc
+    src/board_detector.cc
+    src/aruco_board_detector.cc
   PUBLIC_DEPS opticap::core
-  PRIVATE_DEPS opticap::io
+  PRIVATE_DEPS opticap::io opencv_core opencv_imgproc opencv_calib3d opencv_aruco apriltag::apriltag
 )
 
 # The OpenCV pipeline DetectBlobs is compared with: one routine for the
@@ -18,3 +20,15 @@ opticap_add_test(detect blob_detector_test SOURCES src/blob_detector_test.cc
   DEPS opticap::detect opticap::synthetic)
 opticap_add_test(detect blob_detector_opencv_test SOURCES src/blob_detector_opencv_test.cc
   DEPS opticap::detect opticap_detect_opencv_baseline opticap::synthetic)
+
+# Board corners on rendered boards against the renderer's truth, and on the
+# real photographs in OPTICAP_SHARED_DATA_DIR/calib against OpenCV 4.6's.
+opticap_add_test(detect board_detector_test SOURCES src/board_detector_test.cc
+  DEPS opticap::detect opticap::synthetic opticap::io nlohmann_json::nlohmann_json opencv_core opencv_imgproc
+    opencv_calib3d)
+
+# ChArUco boards and Kalibr-printed AprilGrids through OpenCV aruco, on
+# rendered boards against the renderer's truth and on real photographs of a
+# Kalibr grid in OPTICAP_SHARED_DATA_DIR/calib.
+opticap_add_test(detect aruco_board_detector_test SOURCES src/aruco_board_detector_test.cc
+  DEPS opticap::detect opticap::synthetic opencv_core opencv_imgproc opencv_calib3d opencv_aruco opencv_imgcodecs)
