@@ -20,3 +20,4 @@ opticap_add_bench(blob_detect_bench opticap::detect opticap_detect_opencv_baseli
 opticap_add_bench(triangulation_bench opticap::triangulate opticap_bench_takes)
 opticap_add_bench(reconstruction_pipeline_bench opticap::triangulate opticap_bench_takes)
 opticap_add_bench(ik_bench opticap::solve opticap::synthetic)
+opticap_add_bench(intrinsic_calibration_bench opticap::calib opticap::synthetic opencv_core opencv_calib3d)

@@ -3,6 +3,8 @@
 set(calib_sources
   # the session folder
   src/session_layout.cc
+  # intrinsics
+  src/intrinsic_calibration.cc
 )
 
 opticap_add_library(calib
@@ -12,3 +14,7 @@ opticap_add_library(calib
 )
 
 opticap_add_test(calib session_layout_test SOURCES src/session_layout_test.cc DEPS opticap::calib)
+opticap_add_test(calib intrinsic_calibration_test SOURCES src/intrinsic_calibration_test.cc
+  DEPS opticap::calib opticap::synthetic Ceres::ceres opencv_core opencv_calib3d)
+opticap_add_test(calib intrinsic_calibration_real_data_test SOURCES src/intrinsic_calibration_real_data_test.cc
+  DEPS opticap::calib nlohmann_json::nlohmann_json LABELS real_data)
