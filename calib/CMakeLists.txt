@@ -3,6 +3,10 @@
 set(calib_sources
   # the session folder
   src/session_layout.cc
+  # wand and floor
+  src/wand_detection.cc
+  src/wand_calibration.cc
+  src/floor_calibration.cc
   # intrinsics
   src/intrinsic_calibration.cc
 )
@@ -16,5 +20,8 @@ opticap_add_library(calib
 opticap_add_test(calib session_layout_test SOURCES src/session_layout_test.cc DEPS opticap::calib)
 opticap_add_test(calib intrinsic_calibration_test SOURCES src/intrinsic_calibration_test.cc
   DEPS opticap::calib opticap::synthetic Ceres::ceres opencv_core opencv_calib3d)
+opticap_add_test(calib wand_detection_test SOURCES src/wand_detection_test.cc DEPS opticap::calib opticap::synthetic)
+opticap_add_test(calib wand_calibration_test SOURCES src/wand_calibration_test.cc DEPS opticap::calib opticap::synthetic)
+opticap_add_test(calib floor_calibration_test SOURCES src/floor_calibration_test.cc DEPS opticap::calib opticap::synthetic)
 opticap_add_test(calib intrinsic_calibration_real_data_test SOURCES src/intrinsic_calibration_real_data_test.cc
   DEPS opticap::calib nlohmann_json::nlohmann_json LABELS real_data)
