@@ -214,6 +214,7 @@ struct PngEncoding {
   int width = 0;
   int height = 0;
   int bit_depth = 8;
+  int channels = 1;  // 1: grey, 3: R, G, B
   int compression_level = 1;
 };
 
@@ -233,11 +234,12 @@ void EncodePngSteps(png_structp png, void* context) {
   // Level 0 asks for speed over size: no row filters to try either.
   if (encoding.compression_level == 0) png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
   png_set_IHDR(png, encoding.info, static_cast<png_uint_32>(encoding.width), static_cast<png_uint_32>(encoding.height),
-               encoding.bit_depth, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               encoding.bit_depth, encoding.channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, encoding.info);
   if (encoding.bit_depth == 16 && std::endian::native == std::endian::little) png_set_swap(png);
-  const std::size_t row_bytes = static_cast<std::size_t>(encoding.width * encoding.bit_depth / 8);
+  const std::size_t row_bytes =
+      static_cast<std::size_t>(encoding.width) * static_cast<std::size_t>(encoding.channels * encoding.bit_depth / 8);
   for (int y = 0; y < encoding.height; ++y) {
     png_write_row(png, encoding.pixels + static_cast<std::size_t>(y) * row_bytes);
   }
@@ -637,6 +639,42 @@ void WritePng(const core::Image& image, const std::filesystem::path& path, int c
     encoding.width = image.Width();
     encoding.height = image.Height();
     encoding.bit_depth = image.Format() == core::PixelFormat::kMono16 ? 16 : 8;
+    encoding.compression_level = compression_level;
+    if (!RunPngSteps(state.Png(), EncodePngSteps, &encoding)) {
+      throw core::FileError(path, std::string("cannot encode the PNG: ") + failure.message);
+    }
+  });
+}
+
+void WriteRgbPng(int width, int height, std::span<const std::uint8_t> rgb, const std::filesystem::path& path,
+                 int compression_level) {
+  if (width <= 0 || height <= 0) throw core::FileError(path, "cannot write an empty image");
+  if (width > kMaxSide || height > kMaxSide) {
+    throw core::FileError(path, "image of " + std::to_string(width) + " x " + std::to_string(height) +
+                                    " pixels is larger than opticap writes");
+  }
+  const std::size_t expected = static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3;
+  if (rgb.size() != expected) {
+    throw core::FileError(path, std::to_string(rgb.size()) + " bytes given for an RGB image of " +
+                                    std::to_string(width) + " x " + std::to_string(height) + " pixels (" +
+                                    std::to_string(expected) + " needed)");
+  }
+  if (compression_level < 0 || compression_level > 9) {
+    throw core::FileError(path, "PNG compression level " + std::to_string(compression_level) + " is not in 0..9");
+  }
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    out.exceptions(std::ios::goodbit);  // WritePngBytes must not throw through libpng
+    PngFailure failure;
+    const PngState state(PngState::Direction::kWrite, failure);
+    if (!state.Ready()) throw core::FileError(path, "out of memory for the PNG encoder");
+    PngEncoding encoding;
+    encoding.out = &out;
+    encoding.info = state.Info();
+    encoding.pixels = rgb.data();
+    encoding.width = width;
+    encoding.height = height;
+    encoding.bit_depth = 8;
+    encoding.channels = 3;
     encoding.compression_level = compression_level;
     if (!RunPngSteps(state.Png(), EncodePngSteps, &encoding)) {
       throw core::FileError(path, std::string("cannot encode the PNG: ") + failure.message);

@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -521,6 +522,63 @@ TEST_F(ImageFileTest, WriteChecksItsArguments) {
   EXPECT_THROW(WritePng(image, folder_ / "x.png", -1), core::FileError);
   EXPECT_THROW(WritePng(image, folder_ / "missing" / "x.png"), core::FileError);
   EXPECT_FALSE(fs::exists(folder_ / "x.png"));
+}
+
+// RGB pictures: OpenCV reads back every pixel (it gives B, G, R), the file is
+// an RGB PNG (colour type 2, 8 bits), the same pixels give the same bytes,
+// and the temporary file does not stay behind.
+TEST_F(ImageFileTest, RgbPngIsWhatOpenCvReads) {
+  const int width = 37;  // odd: rows are not a multiple of 4 bytes
+  const int height = 23;
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(width * height * 3));
+  std::uint32_t state = 12345;
+  for (std::uint8_t& byte : rgb) {
+    state = state * 1664525u + 1013904223u;
+    byte = static_cast<std::uint8_t>(state >> 24);
+  }
+  for (const int level : {0, 6, 9}) {
+    const fs::path path = folder_ / ("rgb" + std::to_string(level) + ".png");
+    WriteRgbPng(width, height, rgb, path, level);
+    const std::vector<std::uint8_t> bytes = testing::FileBytes(path);
+    ASSERT_GT(bytes.size(), 33u);
+    EXPECT_EQ(bytes[24], 8);  // IHDR bit depth
+    EXPECT_EQ(bytes[25], 2);  // IHDR colour type: RGB
+    const cv::Mat read = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(read.type(), CV_8UC3);
+    ASSERT_EQ(read.cols, width);
+    ASSERT_EQ(read.rows, height);
+    int differences = 0;
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; ++x) {
+        const cv::Vec3b bgr = read.at<cv::Vec3b>(y, x);
+        const std::size_t at = static_cast<std::size_t>((y * width + x) * 3);
+        differences += bgr[2] != rgb[at] || bgr[1] != rgb[at + 1] || bgr[0] != rgb[at + 2];
+      }
+    }
+    EXPECT_EQ(differences, 0) << "level " << level;
+    WriteRgbPng(width, height, rgb, folder_ / "again.png", level);
+    EXPECT_EQ(testing::FileBytes(folder_ / "again.png"), bytes);
+  }
+  int files = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(folder_)) ++files;
+  EXPECT_EQ(files, 4);
+}
+
+TEST_F(ImageFileTest, RgbWriteChecksItsArguments) {
+  const std::vector<std::uint8_t> rgb(4 * 3 * 3, 200);
+  EXPECT_THROW(WriteRgbPng(0, 3, {}, folder_ / "x.png"), core::FileError);
+  EXPECT_THROW(WriteRgbPng(4, 3, std::span(rgb).first(rgb.size() - 1), folder_ / "x.png"), core::FileError);
+  EXPECT_THROW(WriteRgbPng(3, 3, rgb, folder_ / "x.png"), core::FileError);
+  EXPECT_THROW(WriteRgbPng(4, 3, rgb, folder_ / "x.png", 10), core::FileError);
+  try {
+    WriteRgbPng(4, 3, rgb, folder_ / "missing" / "x.png");
+    ADD_FAILURE() << "no error for a missing folder";
+  } catch (const core::FileError& error) {
+    EXPECT_EQ(error.path(), folder_ / "missing" / "x.png");
+  }
+  EXPECT_FALSE(fs::exists(folder_ / "x.png"));
+  WriteRgbPng(4, 3, rgb, folder_ / "x.png");
+  EXPECT_TRUE(fs::exists(folder_ / "x.png"));
 }
 
 }  // namespace

@@ -7,7 +7,9 @@
 // ReadGreyImageFile converts colour to grey, for photographs of calibration
 // boards, which cameras and phones often save in colour.
 
+#include <cstdint>
 #include <filesystem>
+#include <span>
 
 #include "opticap/core/image.h"
 
@@ -38,5 +40,14 @@ core::Image ReadGreyImageFile(const std::filesystem::path& path);
 // fastest) to 9 (smallest). Errors: core::FileError naming `path` (also for
 // an empty image or a level outside 0..9).
 void WritePng(const core::Image& image, const std::filesystem::path& path, int compression_level = 1);
+
+// Writes an 8-bit RGB picture (a report's figure, not a camera image) as a
+// colour PNG through a temporary file renamed into place: `rgb` holds
+// width x height pixels, rows top first, each pixel R, G, B. No time or
+// other chunk that varies between runs: the same pixels give the same bytes.
+// Errors: core::FileError naming `path` (also for sides not positive or
+// beyond 32768, `rgb` not of 3 x width x height bytes, a level outside 0..9).
+void WriteRgbPng(int width, int height, std::span<const std::uint8_t> rgb, const std::filesystem::path& path,
+                 int compression_level = 6);
 
 }  // namespace opticap::io
