@@ -1,7 +1,7 @@
 # Cross-module and command-line tests, run against the built `opticap`.
-add_library(opticap_test_support STATIC run_command.cc csv_table.cc shared_data.cc)
+add_library(opticap_test_support STATIC run_command.cc csv_table.cc shared_data.cc take_score.cc)
 target_include_directories(opticap_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(opticap_test_support PUBLIC GTest::gtest)
+target_link_libraries(opticap_test_support PUBLIC GTest::gtest opticap::io)
 target_compile_definitions(opticap_test_support
   PUBLIC OPTICAP_CLI_PATH="$<TARGET_FILE:opticap>"
   PRIVATE OPTICAP_SHARED_DATA_DIR="${OPTICAP_SHARED_DATA_DIR}")
