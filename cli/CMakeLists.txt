@@ -14,12 +14,13 @@ add_executable(opticap
   convert_command.cc
   synth_command.cc
   detect_command.cc
+  calibrate_command.cc
   observation_recording_info.cc
   gap_fill_report.cc
   reconstruct_command.cc
   solve_command.cc
 )
-target_link_libraries(opticap PRIVATE opticap::io opticap::synthetic opticap::detect opticap::triangulate opticap::solve nlohmann_json::nlohmann_json
+target_link_libraries(opticap PRIVATE opticap::io opticap::synthetic opticap::detect opticap::calib opticap::triangulate opticap::solve nlohmann_json::nlohmann_json
   tomlplusplus::tomlplusplus)
 # Eigen, nlohmann/json and the common std headers, parsed once for the
 # executable rather than once per source (cmake/library_pch.h; each source

@@ -13,6 +13,7 @@ int RunInfo(const std::vector<std::string>& args);
 int RunConvert(const std::vector<std::string>& args);
 int RunSynth(const std::vector<std::string>& args);
 int RunDetect(const std::vector<std::string>& args);
+int RunCalibrate(const std::vector<std::string>& args);
 int RunReconstruct(const std::vector<std::string>& args);
 int RunSolve(const std::vector<std::string>& args);
 

@@ -32,6 +32,9 @@ constexpr Command kCommands[] = {
      "                               rendered capture with exact ground truth (see --help)"},
     {"detect", opticap::cli::RunDetect,
      "detect INPUT --out OBS.ocob  2D marker centroids of a capture folder or .ocfr (see --help)"},
+    {"calibrate", opticap::cli::RunCalibrate,
+     "calibrate --from DIR --out RIG.toml [--report FILE.json] [--intrinsics-only] [--intrinsics RIG]\n"
+     "                               a camera rig from a calibration session folder (see --help)"},
     {"reconstruct", opticap::cli::RunReconstruct,
      "reconstruct --rig RIG --obs OBS --out TAKE.c3d [--markerset NAME|FILE] [--fill-gaps N]\n"
      "                               labelled 3D trajectories from 2D observations (see --help)"},

@@ -41,19 +41,21 @@ echo "== the parser, file and command-line tests under AddressSanitizer + UBSan,
 # capture writer (synthetic), and the libFuzzer targets, all with ASan and
 # UBSan. -O1 with line tables only keeps the build short and the reports
 # readable. The renderers' numeric unit tests, and `opticap synth` rendering
-# whole captures, run in the Release stage only, to keep CI within its time.
+# whole captures, run in the Release stage only, to keep CI within its time;
+# so does `opticap calibrate` on a rendered session (the files it reads are
+# io's, whose tests run here).
 # shellcheck disable=SC2046
 CXX=clang++ cmake -S . -B build-sanitize $(generator build-sanitize) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
   -DOPTICAP_SANITIZE=ON -DOPTICAP_FUZZ=ON -DOPTICAP_BUILD_BENCH=OFF >/dev/null
 sanitize_targets=$(list_targets build-sanitize | sort -u |
   grep -E '^((core|io|tests)_[a-z0-9_]*|synthetic_capture_test|synthetic_seeded_random_test|opticap|[a-z0-9_]*_fuzz)$' |
-  grep -v '^tests_cli_synth_test$')
+  grep -v -E '^tests_cli_(synth|calibrate)_test$')
 # shellcheck disable=SC2086
 cmake --build build-sanitize -j"$jobs" --target $sanitize_targets
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize -j"$jobs" --output-on-failure --timeout 900 -LE fuzz \
-  -R '^(core|io|tests)/|^synthetic/(capture_test|seeded_random_test)[.]' -E '^tests/cli_synth_test[.]'
+  -R '^(core|io|tests)/|^synthetic/(capture_test|seeded_random_test)[.]' -E '^tests/cli_(synth|calibrate)_test[.]'
 # Each fuzzer runs on one core, for a bounded number of runs or seconds; two
 # at a time take half the time.
 ctest --test-dir build-sanitize -j"$jobs" --output-on-failure -L fuzz --timeout 900

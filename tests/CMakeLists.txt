@@ -19,6 +19,7 @@ opticap_add_cli_test(cli_rig_test opticap::synthetic opticap::io)
 opticap_add_cli_test(cli_toml_info_test opticap::io)
 opticap_add_cli_test(cli_synth_test opticap::io)
 opticap_add_cli_test(cli_detect_test opticap::io)
+opticap_add_cli_test(cli_calibrate_test opticap::io)
 opticap_add_cli_test(cli_reconstruct_test opticap::synthetic opticap::io)
 opticap_add_cli_test(cli_solve_test opticap::synthetic opticap::io)
 
@@ -32,6 +33,17 @@ opticap_add_test(tests projection_opencv_test SOURCES projection_opencv_test.cc
 opticap_add_test(accuracy reconstruct_accuracy_test SOURCES reconstruct_accuracy_test.cc
   DEPS opticap_test_support opticap::io nlohmann_json::nlohmann_json Eigen3::Eigen)
 add_dependencies(accuracy_reconstruct_accuracy_test opticap)
+
+# Rig calibration against the synthetic truth (synth --scene calibration →
+# calibrate; then the walk reconstructed with the calibrated rig).
+opticap_add_test(accuracy calibration_accuracy_test SOURCES calibration_accuracy_test.cc
+  DEPS opticap_test_support opticap::io nlohmann_json::nlohmann_json Eigen3::Eigen)
+add_dependencies(accuracy_calibration_accuracy_test opticap)
+
+# Rig calibration of real photographs against OpenCV's and mrcal's results.
+opticap_add_test(accuracy calibrate_real_data_test SOURCES calibrate_real_data_test.cc
+  DEPS opticap_test_support opticap::io nlohmann_json::nlohmann_json Eigen3::Eigen LABELS real_data)
+add_dependencies(accuracy_calibrate_real_data_test opticap)
 
 # The skeleton solver on real takes: calibration and IK residuals against the goal.
 opticap_add_test(accuracy solve_real_data_test SOURCES solve_real_data_test.cc

@@ -13,6 +13,9 @@
 #include <Eigen/LU>
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/covariance.h>
+#include <ceres/normal_prior.h>
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <ceres/loss_function.h>
 #include <ceres/manifold.h>
 #include <ceres/ordered_groups.h>
@@ -456,9 +459,41 @@ void InitialWandPoses(const core::CalibrationWand& wand, Workspace& w) {
 // the wand, so these six degrees of freedom must be fixed for a unique
 // solution and a finite covariance); the wand's known marker spacing fixes
 // the seventh, the scale. Wand blocks are eliminated first (Schur).
+// The index of an intrinsic parameter's name in a camera's block; -1 for
+// an unknown name.
+int IntrinsicIndexOf(const std::string& name) {
+  static const char* const kNames[kIntrinsicCount] = {"fx", "fy", "cx", "cy", "k1", "k2",
+                                                      "p1", "p2", "k3", "k4", "k5", "k6"};
+  for (int i = 0; i < kIntrinsicCount; ++i) {
+    if (name == kNames[i]) return i;
+  }
+  return -1;
+}
+
+// The prior as a residual over the whole intrinsics block, A (x − b) with
+// AᵀA = S ᵀ Σ⁻¹ S / scale² (S selects the prior's parameters), so that it
+// weighs against reprojection errors in pixels of noise scale_px.
+ceres::CostFunction* IntrinsicPriorCost(const IntrinsicPrior& prior, const std::array<double, kIntrinsicCount>& start,
+                                        double scale_px) {
+  const int n = static_cast<int>(prior.names.size());
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(prior.covariance);
+  const Eigen::VectorXd inverse_sqrt = eigen.eigenvalues().cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd whitening = inverse_sqrt.asDiagonal() * eigen.eigenvectors().transpose();  // n × n
+  ceres::Matrix a = ceres::Matrix::Zero(n, kIntrinsicCount);
+  ceres::Vector b(kIntrinsicCount);
+  for (int i = 0; i < kIntrinsicCount; ++i) b[i] = start[static_cast<std::size_t>(i)];
+  for (int p = 0; p < n; ++p) {
+    const int index = IntrinsicIndexOf(prior.names[static_cast<std::size_t>(p)]);
+    b[index] = prior.mean[p];
+    a.col(index) = scale_px * whitening.col(p);
+  }
+  return new ceres::NormalPrior(a, b);
+}
+
 std::unique_ptr<ceres::Problem> BuildAdjustment(const core::CalibrationWand& wand,
                                                 const WandCalibrationOptions& options, Workspace& w,
-                                                std::shared_ptr<ceres::ParameterBlockOrdering>* ordering) {
+                                                std::shared_ptr<ceres::ParameterBlockOrdering>* ordering,
+                                                double prior_scale_px) {
   auto problem = std::make_unique<ceres::Problem>();
   ceres::LossFunction* loss = new ceres::HuberLoss(options.loss_scale_px);
   ceres::Manifold* camera_manifold =
@@ -503,6 +538,12 @@ std::unique_ptr<ceres::Problem> BuildAdjustment(const core::CalibrationWand& wan
       // k4..k6 stay as given (zero for the 5-coefficient model).
       problem->SetManifold(w.states[i].intrinsics.data(), new ceres::SubsetManifold(kIntrinsicCount, {kK4, kK5, kK6}));
       (*ordering)->AddElementToGroup(w.states[i].intrinsics.data(), 1);
+      for (const IntrinsicPrior& prior : options.intrinsic_priors) {
+        if (prior.camera != w.cameras[i].name) continue;
+        problem->AddResidualBlock(IntrinsicPriorCost(prior, w.states[i].intrinsics,
+                                                     prior_scale_px > 0.0 ? prior_scale_px : prior.pixel_sigma_px),
+                                  nullptr, w.states[i].intrinsics.data());
+      }
     }
   }
   problem->SetParameterBlockConstant(w.states[0].block.data());
@@ -649,8 +690,29 @@ void AddCovariances(const WandCalibrationOptions& options, const Workspace& w, c
 
 }  // namespace wand_calibration_internal
 
+void IntrinsicPrior::Check() const {
+  auto fail = [this](const std::string& what) { throw core::Error(camera + ": intrinsic prior: " + what); };
+  const auto n = static_cast<Eigen::Index>(names.size());
+  if (n == 0) fail("names no parameter");
+  if (mean.size() != n || covariance.rows() != n || covariance.cols() != n) {
+    fail("sizes of names, mean and covariance disagree");
+  }
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (wand_calibration_internal::IntrinsicIndexOf(names[i]) < 0) fail("unknown parameter '" + names[i] + "'");
+    for (std::size_t j = 0; j < i; ++j) {
+      if (names[j] == names[i]) fail("parameter '" + names[i] + "' repeats");
+    }
+  }
+  if (!mean.allFinite() || !covariance.allFinite() || !covariance.isApprox(covariance.transpose(), 1e-9)) {
+    fail("mean and covariance must be finite, the covariance symmetric");
+  }
+  if (Eigen::LLT<Eigen::MatrixXd>(covariance).info() != Eigen::Success) fail("covariance is not positive definite");
+  if (!(pixel_sigma_px > 0.0)) fail("pixel_sigma_px must be positive");
+}
+
 void WandCalibrationOptions::Check() const {
   detection.Check();
+  for (const IntrinsicPrior& prior : intrinsic_priors) prior.Check();
   auto fail = [](const std::string& what) { throw core::Error("wand calibration: " + what); };
   if (min_shared_frames < 8) fail("min_shared_frames must be at least 8, got " + std::to_string(min_shared_frames));
   if (!(loss_scale_px > 0.0)) fail("loss_scale_px must be positive");
@@ -681,13 +743,23 @@ WandCalibrationReport CalibrateWandObservationsImpl(std::span<const core::Camera
   WandCalibrationReport report;
   std::unique_ptr<ceres::Problem> problem;
   Residuals residuals;
+  // The priors' scale: the wand's pixel noise, from the previous round's
+  // residuals (the first round takes the boards').
+  double prior_scale_px = 0.0;
   for (int round = 0;; ++round) {
     std::shared_ptr<ceres::ParameterBlockOrdering> ordering;
-    problem = BuildAdjustment(wand, options, w, &ordering);
+    problem = BuildAdjustment(wand, options, w, &ordering, prior_scale_px);
     report.iterations += SolveAdjustment(options, ordering, problem.get());
     residuals = ResidualsOf(wand, w);
-    if (round >= options.max_rejection_rounds) break;
     const double robust_sigma_px = 1.4826 * Median(residuals.abs_components);
+    const bool prior_scale_settled =
+        options.intrinsic_priors.empty() || !options.refine_intrinsics ||
+        (prior_scale_px > 0.0 && std::abs(robust_sigma_px / prior_scale_px - 1.0) < 0.05);
+    prior_scale_px = robust_sigma_px;
+    if (round >= options.max_rejection_rounds) {
+      if (prior_scale_settled || round >= options.max_rejection_rounds + 2) break;
+      continue;
+    }
     const double threshold_px = std::max(options.outlier_min_px, options.outlier_sigmas * robust_sigma_px);
     int rejected = 0;
     for (std::size_t o = 0; o < w.observations.size(); ++o) {
@@ -696,7 +768,7 @@ WandCalibrationReport CalibrateWandObservationsImpl(std::span<const core::Camera
         ++rejected;
       }
     }
-    if (rejected == 0) break;
+    if (rejected == 0 && prior_scale_settled) break;
     UpdateFrameActivity(w);
     ++report.rejection_rounds;
   }

@@ -49,6 +49,27 @@
 
 namespace opticap::calib {
 
+// What is known of a camera's intrinsics before the wand: a Gaussian prior
+// for the adjustment when it refines them (WandCalibrationOptions).
+struct IntrinsicPrior {
+  std::string camera;  // by name
+  // Parameters among fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6 (those a
+  // board calibration estimated), their values and covariance (px², as
+  // IntrinsicCalibrationReport gives them).
+  std::vector<std::string> names;
+  Eigen::VectorXd mean;
+  Eigen::MatrixXd covariance;
+  // The pixel noise the prior's residuals are scaled by in the first
+  // adjustment round (later rounds take the wand's own residual σ): the
+  // board calibration's residual σ.
+  double pixel_sigma_px = 0.0;
+
+  // Throws core::Error naming the camera when a name is unknown or repeats,
+  // the sizes disagree, or the covariance is not finite, symmetric and
+  // positive definite.
+  void Check() const;
+};
+
 struct WandCalibrationOptions {
   WandDetectionOptions detection;
   // A camera needs at least this many frames in which it and one other
@@ -65,6 +86,12 @@ struct WandCalibrationOptions {
   // Intrinsics (focal lengths, principal point, distortion) free in the
   // adjustment; fixed by default (calibrated beforehand from boards).
   bool refine_intrinsics = false;
+  // With refine_intrinsics, a prior per camera (cameras without one have
+  // free intrinsics). The boards' estimate: the wand seldom reaches the
+  // image corners, where the boards fixed the distortion, and with the
+  // prior the poses' covariance carries the intrinsics' uncertainty (held
+  // fixed, their errors would move the cameras unseen by the covariance).
+  std::vector<IntrinsicPrior> intrinsic_priors;
   int max_iterations = 100;
   int threads = 1;
   bool compute_covariance = true;
