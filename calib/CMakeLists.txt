@@ -6,6 +6,7 @@ set(calib_sources
   src/session_calibration.cc
   src/session_report.cc
   # wand and floor
+  src/point_views.cc
   src/wand_detection.cc
   src/wand_calibration.cc
   src/floor_calibration.cc

@@ -13,6 +13,7 @@
 #include <Eigen/SVD>
 
 #include "opticap/core/error.h"
+#include "point_views.h"
 
 namespace opticap::calib {
 namespace floor_calibration_internal {
@@ -29,42 +30,13 @@ struct Ray {
 };
 
 Eigen::Vector3d TriangulateRays(const std::vector<PreparedCamera>& cameras, const std::vector<Ray>& rays) {
-  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  std::vector<internal::PointView> views;
+  views.reserve(rays.size());
   for (const Ray& ray : rays) {
     const PreparedCamera& camera = cameras[ray.camera];
-    for (int axis = 0; axis < 2; ++axis) {
-      const double n = ray.normalized[axis];
-      Eigen::Vector3d a = n * camera.rotation.row(2).transpose() - camera.rotation.row(axis).transpose();
-      double b = camera.translation[axis] - n * camera.translation.z();
-      const double scale = 1.0 / a.norm();
-      normal.noalias() += (a * scale) * (a * scale).transpose();
-      rhs += (a * scale) * (b * scale);
-    }
+    views.push_back({camera.rotation, camera.translation, ray.normalized, camera.focal_px});
   }
-  Eigen::Vector3d p = normal.fullPivLu().solve(rhs);
-  // Gauss-Newton on the focal-scaled normalised image error.
-  for (int iteration = 0; iteration < 5; ++iteration) {
-    Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d jtr = Eigen::Vector3d::Zero();
-    for (const Ray& ray : rays) {
-      const PreparedCamera& camera = cameras[ray.camera];
-      const Eigen::Vector3d q = camera.rotation * p + camera.translation;
-      if (!(q.z() > 1e-9)) return p;
-      const double iz = 1.0 / q.z();
-      const Eigen::Vector2d r = camera.focal_px * (Eigen::Vector2d(q.x() * iz, q.y() * iz) - ray.normalized);
-      Eigen::Matrix<double, 2, 3> dq;
-      dq << iz, 0.0, -q.x() * iz * iz, 0.0, iz, -q.y() * iz * iz;
-      const Eigen::Matrix<double, 2, 3> j = camera.focal_px * dq * camera.rotation;
-      jtj.noalias() += j.transpose() * j;
-      jtr.noalias() += j.transpose() * r;
-    }
-    const Eigen::Vector3d step = jtj.fullPivLu().solve(jtr);
-    if (!step.allFinite()) break;
-    p -= step;
-    if (step.norm() < 1e-12) break;
-  }
-  return p;
+  return internal::TriangulatePointViews(views);
 }
 
 // Reprojection distance in (focal-scaled) pixels of an undistorted image;

@@ -27,6 +27,7 @@
 #include <opencv2/core.hpp>
 
 #include "opticap/core/error.h"
+#include "point_views.h"
 
 namespace opticap::calib {
 namespace wand_calibration_internal {
@@ -142,61 +143,19 @@ struct FrameState {
   bool active = false;
 };
 
-// A view of a point: camera rotation, translation (cam_from_rig), and the
-// undistorted normalised image point.
-struct View {
-  Eigen::Matrix3d rotation;
-  Eigen::Vector3d translation;
-  Eigen::Vector2d normalized;
-  double focal_px = 1.0;
-};
+using internal::PointView;
 
-// Linear triangulation (rows of x·z − X = 0, y·z − Y = 0, each normalised),
-// then Gauss-Newton on the focal-scaled normalised image error.
-Eigen::Vector3d TriangulateViews(const std::vector<View>& views) {
-  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-  for (const View& view : views) {
-    for (int axis = 0; axis < 2; ++axis) {
-      const double n = view.normalized[axis];
-      Eigen::Vector3d a = n * view.rotation.row(2).transpose() - view.rotation.row(axis).transpose();
-      double b = view.translation[axis] - n * view.translation.z();
-      const double scale = 1.0 / a.norm();
-      normal.noalias() += (a * scale) * (a * scale).transpose();
-      rhs += (a * scale) * (b * scale);
-    }
-  }
-  Eigen::Vector3d p = normal.fullPivLu().solve(rhs);
-  for (int iteration = 0; iteration < 5; ++iteration) {
-    Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d jtr = Eigen::Vector3d::Zero();
-    for (const View& view : views) {
-      const Eigen::Vector3d q = view.rotation * p + view.translation;
-      if (!(q.z() > 1e-9)) return p;
-      const double iz = 1.0 / q.z();
-      const Eigen::Vector2d r = view.focal_px * (Eigen::Vector2d(q.x() * iz, q.y() * iz) - view.normalized);
-      Eigen::Matrix<double, 2, 3> dq;
-      dq << iz, 0.0, -q.x() * iz * iz, 0.0, iz, -q.y() * iz * iz;
-      const Eigen::Matrix<double, 2, 3> j = view.focal_px * dq * view.rotation;
-      jtj.noalias() += j.transpose() * j;
-      jtr.noalias() += j.transpose() * r;
-    }
-    const Eigen::Vector3d step = jtj.fullPivLu().solve(jtr);
-    if (!step.allFinite()) break;
-    p -= step;
-    if (step.norm() < 1e-12) break;
-  }
-  return p;
-}
+// The wand's markers triangulated from their views.
+Eigen::Vector3d TriangulateViews(const std::vector<PointView>& views) { return internal::TriangulatePointViews(views); }
 
-double DistanceToRay(const View& view, const Eigen::Vector3d& p_in_rig) {
+double DistanceToRay(const PointView& view, const Eigen::Vector3d& p_in_rig) {
   const Eigen::Vector3d centre = -(view.rotation.transpose() * view.translation);
   const Eigen::Vector3d direction =
       (view.rotation.transpose() * Eigen::Vector3d(view.normalized.x(), view.normalized.y(), 1.0)).normalized();
   return (p_in_rig - centre).cross(direction).norm();
 }
 
-View ViewOf(const CameraState& camera, const Eigen::Vector2d& normalized) {
+PointView ViewOf(const CameraState& camera, const Eigen::Vector2d& normalized) {
   const core::Rigid3 cam_from_rig = camera.CamFromRig();
   return {cam_from_rig.RotationMatrix(), cam_from_rig.translation, normalized,
           0.5 * (camera.intrinsics[kFx] + camera.intrinsics[kFy])};
@@ -417,8 +376,8 @@ void InitialCameraPoses(const core::CalibrationWand& wand, const WandCalibration
   for (int i = 0; i < camera_count; ++i) w.states[i].Set(cam_from_rig[i]);
 }
 
-std::vector<View> ActiveViews(const Workspace& w, const FrameState& frame, int marker) {
-  std::vector<View> views;
+std::vector<PointView> ActiveViews(const Workspace& w, const FrameState& frame, int marker) {
+  std::vector<PointView> views;
   for (int o : frame.observations) {
     const Observation& observation = w.observations[o];
     if (observation.active) views.push_back(ViewOf(w.states[observation.camera], observation.normalized[marker]));
