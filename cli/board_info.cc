@@ -14,6 +14,7 @@ namespace opticap::cli {
 void PrintBoardInfo(const std::filesystem::path& path, bool json) {
   const core::CalibrationBoard board = io::ReadBoardFile(path);
   const bool april_grid = board.kind == core::BoardKind::kAprilGrid;
+  const bool charuco = board.kind == core::BoardKind::kCharuco;
 
   if (json) {
     nlohmann::ordered_json out;
@@ -27,7 +28,15 @@ void PrintBoardInfo(const std::filesystem::path& path, bool json) {
       out["family"] = board.tag_family;
       out["tag_spacing"] = board.tag_spacing;
       out["first_tag_id"] = board.first_tag_id;
+      out["corner_squares"] = board.corner_squares;
     }
+    if (charuco) {
+      out["dictionary"] = core::ArucoDictionaryName(board.aruco_dictionary);
+      out["marker_size_m"] = board.marker_size_m;
+      out["first_tag_id"] = board.first_tag_id;
+      out["legacy_layout"] = board.legacy_layout;
+    }
+    out["corners"] = board.CornerCount();
     std::cout << out.dump(2) << "\n";
     return;
   }
@@ -41,7 +50,15 @@ void PrintBoardInfo(const std::filesystem::path& path, bool json) {
     std::printf("family:           %s\n", board.tag_family.c_str());
     std::printf("tag spacing:      %.4g of the tag size\n", board.tag_spacing);
     std::printf("tag ids:          %d to %d\n", board.first_tag_id, board.first_tag_id + board.rows * board.cols - 1);
+    if (board.corner_squares) std::printf("print:            Kalibr's, black squares at the tags' corners\n");
   }
+  if (charuco) {
+    std::printf("dictionary:       %s\n", std::string(core::ArucoDictionaryName(board.aruco_dictionary)).c_str());
+    std::printf("marker size:      %.4g m\n", board.marker_size_m);
+    std::printf("first marker id:  %d\n", board.first_tag_id);
+    if (board.legacy_layout) std::printf("layout:           OpenCV 4.5 and older (legacy)\n");
+  }
+  std::printf("corners:          %d\n", board.CornerCount());
 }
 
 }  // namespace opticap::cli

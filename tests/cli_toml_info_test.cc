@@ -68,6 +68,23 @@ TEST_F(CliTomlInfoTest, BoardAndSceneFilesAreToldApartFromRigs) {
   EXPECT_EQ(board_info["format"], "calibration board");
   EXPECT_EQ(board_info["kind"], "chessboard");
   EXPECT_EQ(board_info["rows"], 7);
+  EXPECT_EQ(board_info["corners"], 6 * 9);
+
+  core::CalibrationBoard charuco;
+  charuco.kind = core::BoardKind::kCharuco;
+  charuco.rows = 5;
+  charuco.cols = 7;
+  charuco.tag_size_m = 0.04;
+  charuco.marker_size_m = 0.03;
+  charuco.aruco_dictionary = core::ArucoDictionary::k5x5_100;
+  const fs::path charuco_path = folder_ / "charuco.toml";
+  io::WriteBoardFile(charuco, charuco_path);
+  const nlohmann::json charuco_info = InfoJson(charuco_path);
+  EXPECT_EQ(charuco_info["kind"], "charuco");
+  EXPECT_EQ(charuco_info["dictionary"], "DICT_5X5_100");
+  EXPECT_EQ(charuco_info["marker_size_m"], 0.03);
+  EXPECT_EQ(charuco_info["corners"], 4 * 6);
+  EXPECT_FALSE(charuco_info.contains("family"));
 
   const fs::path scene_path = folder_ / "scene.toml";
   std::ofstream(scene_path) << "[scene]\nbase = \"jog\"\nname = \"my-jog\"\nseed = 5\n[rig]\ncamera_count = 12\n";
