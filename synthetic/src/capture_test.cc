@@ -189,6 +189,25 @@ TEST(SynthesizeCapture, CalibrationSceneUsesTheRigOfTheSubjectScenes) {
   for (std::size_t m = 0; m < 4; ++m) EXPECT_EQ(lframe.p_in_lframe[m], MakeLFrame(4).p_in_world[m]) << m;
 }
 
+TEST(SynthesizeCapture, SceneFileCarriesAChArUcoBoard) {
+  const fs::path folder = FreshFolder("charuco_scene");
+  Scene scene = BuiltInScene("calibration");
+  core::CalibrationBoard& board = scene.calibration.board;
+  board.kind = core::BoardKind::kCharuco;
+  board.rows = 5;
+  board.cols = 7;
+  board.tag_size_m = 0.1;
+  board.marker_size_m = 0.075;
+  board.aruco_dictionary = core::ArucoDictionary::k5x5_100;
+  board.legacy_layout = true;
+  board.Check();
+  WriteSceneFile(scene, folder / "scene.toml");
+  const Scene reread = ReadSceneFile(folder / "scene.toml");
+  EXPECT_EQ(reread.calibration.board, board);
+  std::ofstream(folder / "bad.toml") << "[scene]\nbase = \"calibration\"\n[calibration.board]\ndictionary = \"DICT_9X9\"\n";
+  EXPECT_THROW(ReadSceneFile(folder / "bad.toml"), core::Error);
+}
+
 TEST(SynthesizeCapture, SceneFileReproducesTheCapture) {
   const fs::path first = FreshFolder("scene_first");
   const fs::path second = FreshFolder("scene_second");

@@ -130,6 +130,10 @@ void DescribeBoard(Visitor& v, core::CalibrationBoard& board) {
   v("tag_size_m", board.tag_size_m);
   v("tag_spacing", board.tag_spacing);
   v("first_tag_id", board.first_tag_id);
+  v("corner_squares", board.corner_squares);
+  v("dictionary", board.aruco_dictionary);
+  v("marker_size_m", board.marker_size_m);
+  v("legacy_layout", board.legacy_layout);
 }
 
 template <class Visitor>
@@ -177,7 +181,8 @@ void DescribeTables(Visitor& v, Scene& scene, std::string& base) {
 std::string_view ToText(MotionSource source) { return ToString(source); }
 std::string_view ToText(MotionKind kind) { return ToString(kind); }
 std::string_view ToText(core::PixelFormat format) { return format == core::PixelFormat::kMono16 ? "mono16" : "mono8"; }
-std::string_view ToText(core::BoardKind kind) { return kind == core::BoardKind::kChessboard ? "chessboard" : "aprilgrid"; }
+std::string_view ToText(core::BoardKind kind) { return core::BoardKindName(kind); }
+std::string_view ToText(core::ArucoDictionary dictionary) { return core::ArucoDictionaryName(dictionary); }
 
 std::optional<MotionSource> FromText(std::string_view text, MotionSource*) {
   for (MotionSource s : {MotionSource::kProcedural, MotionSource::kBvh, MotionSource::kC3dReplay}) {
@@ -191,15 +196,15 @@ std::optional<core::PixelFormat> FromText(std::string_view text, core::PixelForm
   if (text == "mono16") return core::PixelFormat::kMono16;
   return std::nullopt;
 }
-std::optional<core::BoardKind> FromText(std::string_view text, core::BoardKind*) {
-  if (text == "aprilgrid") return core::BoardKind::kAprilGrid;
-  if (text == "chessboard") return core::BoardKind::kChessboard;
-  return std::nullopt;
+std::optional<core::BoardKind> FromText(std::string_view text, core::BoardKind*) { return core::ParseBoardKind(text); }
+std::optional<core::ArucoDictionary> FromText(std::string_view text, core::ArucoDictionary*) {
+  return core::ParseArucoDictionary(text);
 }
 const char* Choices(MotionSource*) { return "procedural, bvh, c3d"; }
 const char* Choices(MotionKind*) { return "tpose, rom, walk, jog, jump"; }
 const char* Choices(core::PixelFormat*) { return "mono8, mono16"; }
-const char* Choices(core::BoardKind*) { return "aprilgrid, chessboard"; }
+const char* Choices(core::BoardKind*) { return "aprilgrid, chessboard, charuco"; }
+const char* Choices(core::ArucoDictionary*) { return "OpenCV's names, e.g. DICT_4X4_50, DICT_5X5_100, DICT_6X6_250, DICT_APRILTAG_36h11"; }
 
 // --- Reading -------------------------------------------------------------
 
