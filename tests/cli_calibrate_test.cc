@@ -102,7 +102,9 @@ TEST_F(CliCalibrate, CalibratesTheRigFromTheSessionAlone) {
     EXPECT_GT(camera.calibration->image_rms_px, 0.0);
     EXPECT_LT(camera.calibration->image_rms_px, 0.5);
     // Sigmas are relative to the first camera (the gauge): its are 0.
-    if (c > 0) EXPECT_GT(camera.calibration->position_sigma_mm.norm(), 0.0);
+    if (c > 0) {
+      EXPECT_GT(camera.calibration->position_sigma_mm.norm(), 0.0);
+    }
   }
   // The same session on one thread: the same rig, byte for byte.
   const fs::path one_thread = *folder_ / "rig_one_thread.toml";
