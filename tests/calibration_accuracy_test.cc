@@ -242,5 +242,46 @@ TEST_F(CalibrationAccuracy, DefaultSessionMeetsTheGoals) {
   EXPECT_LE(z_rms, 2.0);
 }
 
+// The same session with a board lying on the floor (floorboard/): the world
+// from its corners instead of the L-frame's markers. The default board's
+// tags are too small on the floor from the default rig
+// (docs/calibration.md, "Floor from a board"): the session uses a 5 x 7
+// board of 180 mm tags for everything.
+TEST_F(CalibrationAccuracy, FloorBoardSessionPutsTheRigInTheWorld) {
+  const int seed = 2;
+  const fs::path scene = folder_ / "floor_board.toml";
+  std::ofstream(scene) << "[scene]\nbase = \"calibration\"\n[calibration]\nfloor_board = true\n"
+                          "[calibration.board]\nrows = 5\ncols = 7\ntag_size_m = 0.18\n";
+  const fs::path session = folder_ / "floor_session";
+  const CommandResult synth = RunOpticap({"synth", "--scene", scene.string(), "--seed", std::to_string(seed),
+                                          "--recording", "--out", session.string()});
+  ASSERT_EQ(synth.exit_status, 0) << synth.err;
+  fs::rename(session / "rig.toml", folder_ / "true_rig.toml");  // what calibrate must not see
+  const fs::path rig_path = folder_ / "floor_rig.toml";
+  const fs::path report_path = folder_ / "floor_report.json";
+  const CommandResult calibrated = RunOpticap(
+      {"calibrate", "--from", session.string(), "--out", rig_path.string(), "--report", report_path.string()});
+  ASSERT_EQ(calibrated.exit_status, 0) << calibrated.err;
+  const core::Rig truth = io::ReadRigFile(folder_ / "true_rig.toml");
+  const core::Rig rig = io::ReadRigFile(rig_path);
+  ASSERT_EQ(rig.cameras.size(), truth.cameras.size());
+  for (std::size_t c = 0; c < rig.cameras.size(); ++c) ASSERT_EQ(rig.cameras[c].name, truth.cameras[c].name);
+
+  const nlohmann::json report = nlohmann::json::parse(std::ifstream(report_path));
+  ASSERT_TRUE(report.contains("floor_board"));
+  EXPECT_FALSE(report.contains("floor"));  // the L-frame was not used, and a warning says so
+  EXPECT_NE(report.at("warnings").dump().find("L-frame (lframe/) was not used"), std::string::npos);
+  EXPECT_EQ(report.at("floor_board").at("cameras_used").get<int>(), static_cast<int>(truth.cameras.size()));
+
+  const RigErrors world = CompareRigs(rig, truth, core::Rigid3::Identity());
+  std::printf("seed %d floor board world frame: centre RMS %.3f mm, max %.3f mm, orientation max %.4f deg\n", seed,
+              world.centre_rms_mm, world.centre_max_mm, world.orientation_max_deg);
+  // The goals of the rig's own shape, now in the world frame
+  // (docs/calibration.md, "Floor from a board").
+  EXPECT_LE(world.centre_rms_mm, 0.5);
+  EXPECT_LE(world.centre_max_mm, 1.0);
+  EXPECT_LE(world.orientation_max_deg, 0.01);
+}
+
 }  // namespace
 }  // namespace opticap::tests

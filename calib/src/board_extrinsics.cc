@@ -26,6 +26,7 @@
 
 #include "opticap/core/error.h"
 #include "opticap/core/parallel_for.h"
+#include "board_pose.h"
 #include "reprojection_cost.h"
 
 namespace opticap::calib {
@@ -248,23 +249,9 @@ Workspace PrepareWorkspace(std::span<const core::Camera> cameras_given,
 // corners' reprojection minimised with the camera's lens held fixed.
 // false when no pose is found.
 bool ViewPose(const core::Camera& camera, View& view) {
-  std::vector<cv::Point3d> board;
-  std::vector<cv::Point2d> image;
-  for (std::size_t i = 0; i < view.position_px.size(); ++i) {
-    const Eigen::Vector3d ray = camera.RayInCamera(view.position_px[i]);
-    board.emplace_back(view.p_in_board[i].x(), view.p_in_board[i].y(), 0.0);
-    image.emplace_back(ray.x(), ray.y());
-  }
-  cv::Vec3d rvec, tvec;
-  try {
-    if (!cv::solvePnP(board, image, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE)) {
-      return false;
-    }
-  } catch (const cv::Exception&) {
-    return false;  // e.g. every corner on one line
-  }
-  std::array<double, kBoardPoseParameterCount> pose = {rvec[0], rvec[1], rvec[2], tvec[0], tvec[1], tvec[2]};
-  if (!(pose[5] > 0.0)) return false;
+  const auto ippe = internal::BoardPoseByIppe(camera, view.p_in_board, view.position_px);
+  if (!ippe) return false;
+  std::array<double, kBoardPoseParameterCount> pose = *ippe;
   LensBlock lens = LensOf(camera);
   ceres::Problem::Options problem_options;
   ceres::Problem problem(problem_options);

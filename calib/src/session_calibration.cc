@@ -51,9 +51,11 @@ BoardView ViewOf(std::int64_t frame, std::string source, const core::Calibration
   return view;
 }
 
-// The images of the board part, detected camera by camera: board/images/<camera>/*.
+// The images of the board part, detected camera by camera: board/images/<camera>/*
+// (or floorboard/images/<camera>/*, progress reported as `stage`).
 std::vector<SessionCamera> DetectBoardImages(const fs::path& images_dir, const core::CalibrationBoard& board,
-                                             const SessionCalibrationOptions& options) {
+                                             const SessionCalibrationOptions& options,
+                                             std::string_view stage = "board") {
   const std::vector<CameraImages> listed = ListCameraImages(images_dir);
   const std::vector<core::BoardCorner> corners = board.Corners();
   std::vector<SessionCamera> cameras(listed.size());
@@ -76,7 +78,7 @@ std::vector<SessionCamera> DetectBoardImages(const fs::path& images_dir, const c
     sizes[static_cast<std::size_t>(j)] = image.Size();
     cameras[job.camera].views[job.image] = ViewOf(frame.frame, frame.path.string(), board, corners,
                                                   detect::DetectBoardCorners(image, board, options.board_detection));
-    Report(options, "board", static_cast<double>(++done) / static_cast<double>(jobs.size()));
+    Report(options, stage, static_cast<double>(++done) / static_cast<double>(jobs.size()));
   });
   // One image size per camera: the intrinsics are those of one sensor mode.
   for (std::size_t j = 0; j < jobs.size(); ++j) {
@@ -95,7 +97,7 @@ std::vector<SessionCamera> DetectBoardImages(const fs::path& images_dir, const c
   return cameras;
 }
 
-// The board part as one frame recording: board/frames.ocfr.
+// The board part as one frame recording: board/frames.ocfr (or floorboard/frames.ocfr).
 std::vector<SessionCamera> DetectBoardRecording(const fs::path& path, const core::CalibrationBoard& board,
                                                 const SessionCalibrationOptions& options) {
   io::FrameRecordingReader reader(path);
@@ -209,6 +211,30 @@ std::vector<core::CameraFrame> FramesInRig(const MarkerPart& part, const std::ve
   return frames;
 }
 
+// The floor board's views (floorboard/) per camera of the rig (by name),
+// each camera's images checked to have its intrinsics' size.
+std::vector<std::vector<BoardView>> FloorBoardViews(std::vector<SessionCamera> found,
+                                                    const std::vector<core::Camera>& cameras,
+                                                    const fs::path& folder) {
+  std::vector<std::vector<BoardView>> views(cameras.size());
+  for (SessionCamera& camera : found) {
+    const auto in_rig = std::find_if(cameras.begin(), cameras.end(),
+                                     [&](const core::Camera& c) { return c.name == camera.report.name; });
+    if (in_rig == cameras.end()) {
+      throw core::FileError(folder, "camera " + camera.report.name + " is not one of the calibrated cameras");
+    }
+    if (camera.report.image_size != core::ImageSize{} && camera.report.image_size != in_rig->image_size) {
+      throw core::FileError(folder, camera.report.name + "'s images are " +
+                                        std::to_string(camera.report.image_size.width_px) + " x " +
+                                        std::to_string(camera.report.image_size.height_px) +
+                                        " px, its intrinsics are for " + std::to_string(in_rig->image_size.width_px) +
+                                        " x " + std::to_string(in_rig->image_size.height_px));
+    }
+    views[static_cast<std::size_t>(in_rig - cameras.begin())] = std::move(camera.views);
+  }
+  return views;
+}
+
 core::Camera CameraWithIntrinsics(const std::string& name, core::CameraId id, core::ImageSize size,
                                   const core::Intrinsics& intrinsics, const core::Distortion& distortion) {
   core::Camera camera;
@@ -302,6 +328,7 @@ void SessionCalibrationOptions::Check() const {
   wand.Check();
   board_extrinsics.Check();
   floor.Check();
+  floor_board.Check();
 }
 
 SessionCalibrationReport CalibrateSession(const SessionCalibrationOptions& options) {
@@ -452,10 +479,25 @@ SessionCalibrationReport CalibrateSession(const SessionCalibrationOptions& optio
   std::sort(calibrated.begin(), calibrated.end(),
             [](const core::Camera& a, const core::Camera& b) { return a.id.value() < b.id.value(); });
 
-  // The world frame from the L-frame.
+  // The world frame: from a board lying on the floor (floorboard/), else
+  // from the L-frame.
   const fs::path lframe_dir = from / "lframe";
+  const fs::path floorboard_dir = from / "floorboard";
   core::Rigid3 rig_from_world = core::Rigid3::Identity();
-  if (fs::is_directory(lframe_dir)) {
+  if (fs::exists(floorboard_dir / "images") || fs::exists(floorboard_dir / "frames.ocfr")) {
+    const core::CalibrationBoard board = io::ReadBoardFile(from / "board.toml");
+    std::vector<SessionCamera> found =
+        fs::exists(floorboard_dir / "images") ? DetectBoardImages(floorboard_dir / "images", board, options, "floor")
+                                              : DetectBoardRecording(floorboard_dir / "frames.ocfr", board, options);
+    CountBoardViews(found);
+    const std::vector<std::vector<BoardView>> views = FloorBoardViews(std::move(found), calibrated, floorboard_dir);
+    report.floor_board = CalibrateFloorFromBoard(calibrated, board, views, options.floor_board);
+    rig_from_world = report.floor_board->board_from_rig.Inverse();
+    if (fs::is_directory(lframe_dir)) {
+      report.warnings.push_back("the world frame is the floor board's (floorboard/); the L-frame (lframe/) was not used");
+    }
+    Report(options, "floor", 1.0);
+  } else if (fs::is_directory(lframe_dir)) {
     const core::CalibrationLFrame lframe = io::ReadLFrameFile(from / "lframe.toml");
     const MarkerPart lframe_part = ReadMarkerPart(lframe_dir, options, "floor");
     const std::vector<core::CameraFrame> lframe_frames = FramesInRig(lframe_part, calibrated, lframe_dir);
@@ -463,7 +505,7 @@ SessionCalibrationReport CalibrateSession(const SessionCalibrationOptions& optio
     rig_from_world = report.floor->lframe_from_rig.Inverse();
     Report(options, "floor", 1.0);
   } else {
-    report.warnings.push_back("no lframe/ part: the world frame is " + gauge_camera +
+    report.warnings.push_back("no floorboard/ or lframe/ part: the world frame is " + gauge_camera +
                               "'s camera frame, not the floor");
   }
   for (core::Camera& camera : calibrated) camera.cam_from_world = camera.cam_from_world * rig_from_world;

@@ -111,6 +111,26 @@ std::string FormatSessionReportJson(const SessionCalibrationReport& report) {
                     {"frames_used", report.floor->frames_used},
                     {"markers", markers}};
   }
+  if (report.floor_board) {
+    const FloorBoardCalibrationReport& board = *report.floor_board;
+    json cameras_json = json::array();
+    for (const FloorBoardCameraReport& camera : board.cameras) {
+      cameras_json.push_back({{"name", camera.name},
+                              {"corners_found", camera.corners_found},
+                              {"corners_used", camera.corners_used},
+                              {"image_rms_px", Number(camera.image_rms_px)}});
+    }
+    constexpr double kRadToDeg = 180.0 / M_PI;
+    out["floor_board"] = {{"cameras_used", board.cameras_used},
+                          {"corners_used", board.corners_used},
+                          {"corners_rejected", board.corners_rejected},
+                          {"image_rms_px", Number(board.image_rms_px)},
+                          {"start_camera", board.start_camera},
+                          {"tilt_sigma_deg", Number(kRadToDeg * board.tilt_sigma_rad)},
+                          {"yaw_sigma_deg", Number(kRadToDeg * board.yaw_sigma_rad)},
+                          {"origin_sigma_mm", Vector(1e3 * board.origin_sigma_m)},
+                          {"cameras", cameras_json}};
+  }
   out["warnings"] = report.warnings;
   return out.dump(2) + "\n";
 }

@@ -34,15 +34,19 @@ constexpr std::uint64_t kBoardNoiseStream = 12;
 constexpr std::uint64_t kWandStream = 13;
 constexpr std::uint64_t kWandImagingStream = 14;
 constexpr std::uint64_t kLFrameImagingStream = 15;
+constexpr std::uint64_t kFloorBoardNoiseStream = 16;
 
-// board/: the board seen from many poses. Each view is one frame; a camera
-// delivers an image for a frame when it sees some of the board.
-void CaptureBoardViews(const Scene& scene, const core::Rig& rig, const CaptureOptions& options, int threads,
-                       const fs::path& folder, CaptureReport& report) {
+// The board at each of `world_from_board` in turn, one frame each, in
+// `folder` (`relative` to the session): truth_corners.csv, board_poses.csv
+// and the images or frames.ocfr. A camera delivers an image for a frame
+// when it sees some of the board. Progress runs from progress_from to
+// progress_to.
+void CaptureBoardFrames(const Scene& scene, const core::Rig& rig, const std::vector<core::Rigid3>& world_from_boards,
+                        std::uint64_t noise_stream, const CaptureOptions& options, int threads,
+                        const fs::path& folder, const fs::path& relative, double progress_from, double progress_to,
+                        CaptureReport& report) {
   const CalibrationSceneOptions& calibration = scene.calibration;
-  SeededRandom pose_random = SeededRandom(scene.seed).Fork(kBoardPoseStream);
-  const std::vector<BoardView> views = GenerateBoardViews(rig, calibration.board, calibration.board_poses, pose_random);
-  const SeededRandom noise = SeededRandom(scene.seed).Fork(kBoardNoiseStream);
+  const SeededRandom noise = SeededRandom(scene.seed).Fork(noise_stream);
   fs::create_directories(folder);
 
   io::AtomicFileStream corners(folder / "truth_corners.csv");
@@ -64,8 +68,8 @@ void CaptureBoardViews(const Scene& scene, const core::Rig& rig, const CaptureOp
     core::Image image;
   };
   std::vector<CameraView> results(static_cast<std::size_t>(camera_count));
-  for (std::size_t v = 0; v < views.size(); ++v) {
-    const core::Rigid3& world_from_board = views[v].world_from_board;
+  for (std::size_t v = 0; v < world_from_boards.size(); ++v) {
+    const core::Rigid3& world_from_board = world_from_boards[v];
     std::string pose_line;
     AppendInteger(pose_line, static_cast<std::int64_t>(v));
     const Eigen::Quaterniond& q = world_from_board.rotation;
@@ -119,13 +123,29 @@ void CaptureBoardViews(const Scene& scene, const core::Rig& rig, const CaptureOp
                     result.image);
       }
     }
-    if (options.progress) options.progress(0.5 * static_cast<double>(v + 1) / views.size());
+    if (options.progress) {
+      options.progress(progress_from + (progress_to - progress_from) * static_cast<double>(v + 1) /
+                                           static_cast<double>(world_from_boards.size()));
+    }
   }
   corners.Commit();
   poses.Commit();
   if (recording) recording->Close();
-  for (const char* name : {"truth_corners.csv", "board_poses.csv"}) report.files.push_back(fs::path("board") / name);
-  report.files.push_back(fs::path("board") / (recording ? "frames.ocfr" : "images"));
+  for (const char* name : {"truth_corners.csv", "board_poses.csv"}) report.files.push_back(relative / name);
+  report.files.push_back(relative / (recording ? "frames.ocfr" : "images"));
+}
+
+// board/: the board seen from many poses (board_poses.h).
+void CaptureBoardViews(const Scene& scene, const core::Rig& rig, const CaptureOptions& options, int threads,
+                       const fs::path& folder, CaptureReport& report) {
+  const CalibrationSceneOptions& calibration = scene.calibration;
+  SeededRandom pose_random = SeededRandom(scene.seed).Fork(kBoardPoseStream);
+  std::vector<core::Rigid3> world_from_boards;
+  for (const BoardView& view : GenerateBoardViews(rig, calibration.board, calibration.board_poses, pose_random)) {
+    world_from_boards.push_back(view.world_from_board);
+  }
+  CaptureBoardFrames(scene, rig, world_from_boards, kBoardNoiseStream, options, threads, folder, "board", 0.0, 0.5,
+                     report);
 }
 
 SequenceImaging CalibrationMarkerImaging(const Scene& scene) {
@@ -229,6 +249,12 @@ CaptureReport SynthesizeCalibrationCapture(const Scene& scene, const CaptureOpti
       StaticTrajectories(lframe, calibration.lframe_frame_count, rig.frame_rate_hz);
   CaptureMarkers(scene, rig, lframe_truth, kLFrameImagingStream, options, threads, options.out_dir / "lframe", "lframe",
                  report);
+  if (calibration.floor_board) {
+    // floorboard/: the board lying flat on the floor, printed face up, its
+    // board frame the world's (frame 0).
+    CaptureBoardFrames(scene, rig, {core::Rigid3::Identity()}, kFloorBoardNoiseStream, options, threads,
+                       options.out_dir / "floorboard", "floorboard", 0.95, 1.0, report);
+  }
   if (options.progress) options.progress(1.0);
   report.frame_count = wand_truth.FrameCount();
   report.marker_count = wand_truth.MarkerCount();

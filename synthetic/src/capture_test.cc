@@ -1,6 +1,8 @@
 #include "opticap/synthetic/capture.h"
 
 #include <fstream>
+#include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -187,6 +189,52 @@ TEST(SynthesizeCapture, CalibrationSceneUsesTheRigOfTheSubjectScenes) {
   EXPECT_EQ(lframe.marker_names, MakeLFrame(4).marker_names);
   ASSERT_EQ(lframe.p_in_lframe.size(), 4u);
   for (std::size_t m = 0; m < 4; ++m) EXPECT_EQ(lframe.p_in_lframe[m], MakeLFrame(4).p_in_world[m]) << m;
+}
+
+TEST(SynthesizeCapture, FloorBoardLiesOnTheFloorInTheWorldFrame) {
+  const fs::path folder = FreshFolder("floor_board");
+  std::ofstream(folder / "scene.toml") << "[scene]\nbase = \"calibration\"\n[calibration]\nfloor_board = true\n"
+                                          "lframe_frame_count = 2\n[calibration.board]\nrows = 5\ncols = 7\n"
+                                          "tag_size_m = 0.14\n[calibration.board_poses]\nviews_per_camera = 1\n"
+                                          "shared_views = 1\n";
+  Scene scene = ReadSceneFile(folder / "scene.toml");
+  ASSERT_TRUE(scene.calibration.floor_board);
+  CaptureOptions options;
+  options.frames = FrameOutput::kNone;
+  options.frame_count = 2;
+  options.out_dir = folder / "session";
+  SynthesizeCapture(scene, options);
+  EXPECT_TRUE(ReadSceneFile(folder / "session" / "scene.toml").calibration.floor_board);
+  const core::Rig rig = io::ReadRigFile(folder / "session" / "rig.toml");
+  const std::vector<core::BoardCorner> corners = scene.calibration.board.Corners();
+  // Every camera's row of every corner, in frame 0, where the camera puts
+  // the corner's place on the board taken as a place in the world.
+  const auto rows = CsvRows(folder / "session" / "floorboard" / "truth_corners.csv");
+  ASSERT_EQ(rows.size(), rig.cameras.size() * corners.size());
+  std::map<std::string, int> visible_per_camera;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const core::Camera& camera = rig.cameras[r / corners.size()];
+    const core::BoardCorner& corner = corners[r % corners.size()];
+    ASSERT_EQ(rows[r][0], camera.name);
+    EXPECT_EQ(rows[r][1], "0");
+    EXPECT_EQ(std::stoi(rows[r][2]), corner.tag_id);
+    const std::optional<Eigen::Vector2d> pixel = camera.ProjectToPixel(corner.p_in_board);
+    ASSERT_TRUE(pixel.has_value());
+    if (rows[r][6] == "1") {
+      EXPECT_NEAR(std::stod(rows[r][4]), pixel->x(), 1e-6);
+      EXPECT_NEAR(std::stod(rows[r][5]), pixel->y(), 1e-6);
+      ++visible_per_camera[camera.name];
+    }
+  }
+  // The default rig looks at the volume's centre, where the board lies:
+  // every camera sees most of it.
+  for (const core::Camera& camera : rig.cameras) {
+    EXPECT_GT(visible_per_camera[camera.name], static_cast<int>(corners.size()) / 2) << camera.name;
+  }
+  const auto poses = CsvRows(folder / "session" / "floorboard" / "board_poses.csv");
+  ASSERT_EQ(poses.size(), 1u);
+  EXPECT_EQ(poses[0][1], "1");
+  for (std::size_t i = 2; i < 8; ++i) EXPECT_EQ(std::stod(poses[0][i]), 0.0);
 }
 
 TEST(SynthesizeCapture, SceneFileCarriesAChArUcoBoard) {

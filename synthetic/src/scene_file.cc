@@ -119,6 +119,7 @@ void DescribeCalibration(Visitor& v, CalibrationSceneOptions& calibration) {
   v("wand_inset_m", calibration.wand_wave.inset_m);
   v("lframe_marker_count", calibration.lframe_marker_count);
   v("lframe_frame_count", calibration.lframe_frame_count);
+  v("floor_board", calibration.floor_board);
 }
 
 template <class Visitor>

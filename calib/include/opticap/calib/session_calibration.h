@@ -12,8 +12,11 @@
 //   cam_from_world the identity);
 // - extrinsics: from the wand part (wand/ and wand.toml), or without one
 //   from the boards that several cameras saw at once;
-// - the world frame: from the L-frame part (lframe/ and lframe.toml);
-//   without it the world is the first camera's frame, and the report warns.
+// - the world frame: from a board lying on the floor (floorboard/, the
+//   board of board.toml; floor_board_calibration.h), else from the L-frame
+//   part (lframe/ and lframe.toml); with both the board is used and the
+//   report warns that the L-frame was not; with neither the world is the
+//   first camera's frame, and the report warns.
 
 #include <filesystem>
 #include <functional>
@@ -24,6 +27,7 @@
 
 #include "opticap/calib/board_extrinsics.h"
 #include "opticap/calib/calibration_pictures.h"
+#include "opticap/calib/floor_board_calibration.h"
 #include "opticap/calib/floor_calibration.h"
 #include "opticap/calib/intrinsic_calibration.h"
 #include "opticap/calib/wand_calibration.h"
@@ -55,6 +59,7 @@ struct SessionCalibrationOptions {
   WandCalibrationOptions wand;
   BoardExtrinsicsOptions board_extrinsics;
   FloorCalibrationOptions floor;
+  FloorBoardCalibrationOptions floor_board;
   int threads = 0;  // image reading and detection; 0: one per core. The result does not depend on it.
   // Called with the stage running ("board", "intrinsics", "wand" or
   // "extrinsics", "floor")
@@ -82,7 +87,8 @@ struct SessionCalibrationReport {
   std::optional<WandCalibrationReport> wand;
   // When the extrinsics came from boards (a session without a wand).
   std::optional<BoardExtrinsicsReport> board_extrinsics;
-  std::optional<FloorCalibrationReport> floor;
+  std::optional<FloorCalibrationReport> floor;  // the world from the L-frame
+  std::optional<FloorBoardCalibrationReport> floor_board;  // the world from a board on the floor
   // Each camera's board corners against the board calibration's
   // reprojection of them (its intrinsics and view poses; outliers left
   // out), for the residual picture. Empty for given intrinsics.

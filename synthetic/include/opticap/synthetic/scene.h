@@ -55,6 +55,9 @@ struct CalibrationSceneOptions {
   WandWaveOptions wand_wave;
   int lframe_marker_count = 4;  // 3 or 4
   int lframe_frame_count = 120;
+  // Also render floorboard/: one frame of `board` lying flat on the floor,
+  // printed face up, its board frame the world's (calib/floor_board_calibration.h).
+  bool floor_board = false;
 };
 
 struct Scene {
