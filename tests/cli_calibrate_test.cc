@@ -120,6 +120,11 @@ TEST_F(CliCalibrate, CalibratesTheRigFromTheSessionAlone) {
   ASSERT_EQ(report.at("cameras").size(), 4u);
   EXPECT_GT(report.at("cameras")[0].at("board_views").get<int>(), 5);
   EXPECT_TRUE(report.at("cameras")[0].at("intrinsics").contains("parameters"));
+  // Per view: the image it came from and its RMS.
+  const nlohmann::json& views = report.at("cameras")[0].at("views");
+  ASSERT_EQ(views.size(), report.at("cameras")[0].at("board_views").get<std::size_t>());
+  EXPECT_NE(views[0].at("source").get<std::string>().find("cam00"), std::string::npos) << views[0];
+  EXPECT_GT(views[0].at("rms_px").get<double>(), 0.0);
   EXPECT_LT(std::abs(report.at("wand").at("length_error_mm").at("mean").get<double>()), 1.0);
   EXPECT_LT(report.at("floor").at("fit_rms_mm").get<double>(), 2.0);
 }

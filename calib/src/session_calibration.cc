@@ -371,6 +371,10 @@ SessionCalibrationReport CalibrateSession(const SessionCalibrationOptions& optio
       Report(options, "intrinsics", static_cast<double>(c) / static_cast<double>(cameras.size()));
       try {
         camera.report.intrinsics = CalibrateIntrinsics(camera.report.image_size, camera.views, options.intrinsic);
+        for (const BoardView& view : camera.views) {
+          camera.report.view_sources.push_back(view.source);
+          camera.report.view_frames.push_back(view.frame);
+        }
       } catch (const core::Error& error) {
         FailCamera(camera.report.name, error.what());
       }

@@ -51,7 +51,21 @@ std::string FormatSessionReportJson(const SessionCalibrationReport& report) {
                   {"board_images", camera.board_images},
                   {"board_views", camera.board_views},
                   {"board_corners", camera.board_corners}};
-    if (camera.intrinsics) entry["intrinsics"] = IntrinsicsJson(*camera.intrinsics);
+    if (camera.intrinsics) {
+      entry["intrinsics"] = IntrinsicsJson(*camera.intrinsics);
+      // Per view: its image, whether it took part, its RMS and outliers.
+      json views = json::array();
+      for (std::size_t v = 0; v < camera.intrinsics->views.size(); ++v) {
+        const IntrinsicViewResult& view = camera.intrinsics->views[v];
+        views.push_back({{"source", v < camera.view_sources.size() ? camera.view_sources[v] : std::string()},
+                         {"frame", v < camera.view_frames.size() ? camera.view_frames[v] : -1},
+                         {"used", view.used},
+                         {"rms_px", Number(view.rms_px)},
+                         {"corners_used", view.corners_used},
+                         {"outliers", view.outliers.size()}});
+      }
+      entry["views"] = views;
+    }
     if (c < report.rig.cameras.size() && report.rig.cameras[c].calibration) {
       const core::CameraCalibrationQuality& quality = *report.rig.cameras[c].calibration;
       entry["image_rms_px"] = Number(quality.image_rms_px);

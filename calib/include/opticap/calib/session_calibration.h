@@ -79,6 +79,10 @@ struct SessionCameraReport {
   int board_corners = 0;  // corners found over all of them
   // When the intrinsics were calibrated from the board.
   std::optional<IntrinsicCalibrationReport> intrinsics;
+  // The image each of the intrinsics' views came from, and its frame, in
+  // the order of intrinsics->views.
+  std::vector<std::string> view_sources;
+  std::vector<std::int64_t> view_frames;
 };
 
 struct SessionCalibrationReport {
