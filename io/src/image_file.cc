@@ -622,8 +622,12 @@ core::Image ReadImageFile(const std::filesystem::path& path) { return ReadImage(
 
 core::Image ReadGreyImageFile(const std::filesystem::path& path) { return ReadImage(path, ColourImages::kToGrey); }
 
-void WritePng(const core::Image& image, const std::filesystem::path& path, int compression_level) {
-  if (image.Empty()) throw core::FileError(path, "cannot write an empty image");
+namespace {
+
+// Encodes rows of `channels` samples of `bit_depth` bits (native order) as a
+// PNG at `path`, through a temporary file renamed into place.
+void WritePngPixels(const std::filesystem::path& path, const std::uint8_t* pixels, int width, int height,
+                    int bit_depth, int channels, int compression_level) {
   if (compression_level < 0 || compression_level > 9) {
     throw core::FileError(path, "PNG compression level " + std::to_string(compression_level) + " is not in 0..9");
   }
@@ -635,15 +639,24 @@ void WritePng(const core::Image& image, const std::filesystem::path& path, int c
     PngEncoding encoding;
     encoding.out = &out;
     encoding.info = state.Info();
-    encoding.pixels = image.Bytes().data();
-    encoding.width = image.Width();
-    encoding.height = image.Height();
-    encoding.bit_depth = image.Format() == core::PixelFormat::kMono16 ? 16 : 8;
+    encoding.pixels = pixels;
+    encoding.width = width;
+    encoding.height = height;
+    encoding.bit_depth = bit_depth;
+    encoding.channels = channels;
     encoding.compression_level = compression_level;
     if (!RunPngSteps(state.Png(), EncodePngSteps, &encoding)) {
       throw core::FileError(path, std::string("cannot encode the PNG: ") + failure.message);
     }
   });
+}
+
+}  // namespace
+
+void WritePng(const core::Image& image, const std::filesystem::path& path, int compression_level) {
+  if (image.Empty()) throw core::FileError(path, "cannot write an empty image");
+  WritePngPixels(path, image.Bytes().data(), image.Width(), image.Height(),
+                 image.Format() == core::PixelFormat::kMono16 ? 16 : 8, 1, compression_level);
 }
 
 void WriteRgbPng(int width, int height, std::span<const std::uint8_t> rgb, const std::filesystem::path& path,
@@ -659,27 +672,7 @@ void WriteRgbPng(int width, int height, std::span<const std::uint8_t> rgb, const
                                     std::to_string(width) + " x " + std::to_string(height) + " pixels (" +
                                     std::to_string(expected) + " needed)");
   }
-  if (compression_level < 0 || compression_level > 9) {
-    throw core::FileError(path, "PNG compression level " + std::to_string(compression_level) + " is not in 0..9");
-  }
-  WriteFileAtomically(path, [&](std::ostream& out) {
-    out.exceptions(std::ios::goodbit);  // WritePngBytes must not throw through libpng
-    PngFailure failure;
-    const PngState state(PngState::Direction::kWrite, failure);
-    if (!state.Ready()) throw core::FileError(path, "out of memory for the PNG encoder");
-    PngEncoding encoding;
-    encoding.out = &out;
-    encoding.info = state.Info();
-    encoding.pixels = rgb.data();
-    encoding.width = width;
-    encoding.height = height;
-    encoding.bit_depth = 8;
-    encoding.channels = 3;
-    encoding.compression_level = compression_level;
-    if (!RunPngSteps(state.Png(), EncodePngSteps, &encoding)) {
-      throw core::FileError(path, std::string("cannot encode the PNG: ") + failure.message);
-    }
-  });
+  WritePngPixels(path, rgb.data(), width, height, 8, 3, compression_level);
 }
 
 }  // namespace opticap::io
