@@ -37,8 +37,8 @@ struct SessionCamera {
   std::vector<BoardView> views;
 };
 
-BoardView ViewOf(std::int64_t frame, std::string source, const core::CalibrationBoard& board,
-                 const std::vector<core::BoardCorner>& corners, const std::vector<detect::DetectedCorner>& found) {
+BoardView ViewOf(std::int64_t frame, std::string source, const std::vector<core::BoardCorner>& corners,
+                 const std::vector<detect::DetectedCorner>& found) {
   BoardView view;
   view.frame = frame;
   view.source = std::move(source);
@@ -47,7 +47,6 @@ BoardView ViewOf(std::int64_t frame, std::string source, const core::Calibration
     view.p_in_board.push_back(corners[static_cast<std::size_t>(corner.index)].p_in_board);
     view.position_px.push_back(corner.position_px);
   }
-  (void)board;
   return view;
 }
 
@@ -76,7 +75,7 @@ std::vector<SessionCamera> DetectBoardImages(const fs::path& images_dir, const c
     const CameraImages::Frame& frame = listed[job.camera].frames[job.image];
     const core::Image image = io::ReadGreyImageFile(frame.path);
     sizes[static_cast<std::size_t>(j)] = image.Size();
-    cameras[job.camera].views[job.image] = ViewOf(frame.frame, frame.path.string(), board, corners,
+    cameras[job.camera].views[job.image] = ViewOf(frame.frame, frame.path.string(), corners,
                                                   detect::DetectBoardCorners(image, board, options.board_detection));
     Report(options, stage, static_cast<double>(++done) / static_cast<double>(jobs.size()));
   });
@@ -127,9 +126,10 @@ std::vector<SessionCamera> DetectBoardRecording(const fs::path& path, const core
     core::ParallelFor(static_cast<int>(batch.size()), threads, [&](int i) {
       const io::FrameRecord& frame = batch[static_cast<std::size_t>(i)];
       views[static_cast<std::size_t>(i)] =
-          ViewOf(frame.frame_index, path.string() + " record of " + cameras[static_cast<std::size_t>(frame.camera_index)].report.name +
-                                        " frame " + std::to_string(frame.frame_index),
-                 board, corners, detect::DetectBoardCorners(frame.image, board, options.board_detection));
+          ViewOf(frame.frame_index,
+                 path.string() + " record of " + cameras[static_cast<std::size_t>(frame.camera_index)].report.name +
+                     " frame " + std::to_string(frame.frame_index),
+                 corners, detect::DetectBoardCorners(frame.image, board, options.board_detection));
     });
     for (std::size_t i = 0; i < batch.size(); ++i) {
       cameras[static_cast<std::size_t>(batch[i].camera_index)].views.push_back(std::move(views[i]));
